@@ -1,0 +1,108 @@
+//! How far a LUT, read as the renderer reads it, is from the direct 1 nm spectral sum, in CIEDE2000.
+
+use crate::lut::{Lut, LutSpec};
+use crate::spectral::Spectrum;
+use glam::DVec3;
+use rand::{RngExt, SeedableRng};
+use rayon::prelude::*;
+
+/// Below this cos(theta) a film is at grazing incidence, where the goals are looser.
+pub const GRAZING_COS: f64 = 0.02;
+
+/// A query point: film thickness and cos(theta), as the renderer would pass them (f32).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point {
+    pub d_nm: f32,
+    pub cos_theta: f32,
+}
+
+/// The error of a set of points.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ErrorStats {
+    pub count: usize,
+    pub mean: f64,
+    pub p99: f64,
+    pub max: f64,
+    /// Where `max` was reached.
+    pub worst: Option<(f32, f32)>,
+}
+
+impl ErrorStats {
+    fn of(mut errors: Vec<(f64, Point)>) -> Self {
+        if errors.is_empty() {
+            return ErrorStats::default();
+        }
+        errors.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let n = errors.len();
+        let (max, worst) = errors[n - 1];
+        ErrorStats {
+            count: n,
+            mean: errors.iter().map(|e| e.0).sum::<f64>() / n as f64,
+            p99: errors[((n as f64 * 0.99).ceil() as usize).clamp(1, n) - 1].0,
+            max,
+            worst: Some((worst.d_nm, worst.cos_theta)),
+        }
+    }
+}
+
+impl std::fmt::Display for ErrorStats {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "mean {:.4} / p99 {:.4} / max {:.4} dE2000 ({} points)", self.mean, self.p99, self.max, self.count)
+    }
+}
+
+/// The error split at GRAZING_COS, as the accuracy goals are stated.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Accuracy {
+    /// cos(theta) >= GRAZING_COS
+    pub main: ErrorStats,
+    /// cos(theta) < GRAZING_COS
+    pub grazing: ErrorStats,
+}
+
+/// `n_random` seeded uniform points over the LUT's domain, a tenth as many again at grazing
+/// incidence and in films under 10 nm (thin slivers that uniform points would barely visit), and
+/// the domain's edges and corners.
+pub fn test_points(spec: &LutSpec, n_random: usize, seed: u64) -> Vec<Point> {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let (d_min, d_max) = spec.thickness_nm;
+    let (c_min, c_max) = spec.cos_range;
+    let mut points = Vec::new();
+    let mut region = |n: usize, d: (f64, f64), c: (f64, f64), points: &mut Vec<Point>| {
+        for _ in 0..n {
+            let d_nm = rng.random_range(d.0..=d.1) as f32;
+            let cos_theta = rng.random_range(c.0..=c.1) as f32;
+            points.push(Point { d_nm, cos_theta });
+        }
+    };
+    region(n_random, (d_min, d_max), (c_min, c_max), &mut points);
+    region(n_random / 10, (d_min, d_max), (c_min, GRAZING_COS.min(c_max)), &mut points);
+    region(n_random / 10, (d_min, (d_min + 10.0).min(d_max)), (GRAZING_COS.max(c_min), c_max), &mut points);
+    const EDGE: usize = 1025;
+    for i in 0..EDGE {
+        let t = i as f64 / (EDGE - 1) as f64;
+        let d_nm = (d_min + (d_max - d_min) * t) as f32;
+        let cos_theta = (c_min + (c_max - c_min) * t) as f32;
+        for c in [c_min, GRAZING_COS, c_max] {
+            points.push(Point { d_nm, cos_theta: c as f32 });
+        }
+        for d in [d_min, d_max] {
+            points.push(Point { d_nm: d as f32, cos_theta });
+        }
+    }
+    points
+}
+
+/// dE2000 between what `lut` returns at each point and the direct sum of `reference` there.
+pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
+    let errors: Vec<(f64, Point)> = points
+        .par_iter()
+        .map(|&p| {
+            let want = reference.film_rgb(&lut.spec.stack, p.d_nm as f64, p.cos_theta as f64);
+            let got = DVec3::from_array(lut.sample(p.d_nm, p.cos_theta).map(f64::from));
+            (reference.delta_e(got, want), p)
+        })
+        .collect();
+    let (grazing, main): (Vec<_>, Vec<_>) = errors.into_iter().partition(|(_, p)| (p.cos_theta as f64) < GRAZING_COS);
+    Accuracy { main: ErrorStats::of(main), grazing: ErrorStats::of(grazing) }
+}

@@ -1,0 +1,258 @@
+//! Reflectance of a single thin film: the multiple-beam (Airy) sum, per polarisation
+//! (MODEL.md, Eq. 4-9).
+
+use crate::fresnel::{cos_theta_in, fresnel_r};
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// Outer medium | film of thickness d | inner medium, with real (lossless) refractive indices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilmStack {
+    pub eta_outer: f64,
+    pub eta_film: f64,
+    pub eta_inner: f64,
+}
+
+impl FilmStack {
+    /// A soap film in air: water's index, air on both sides.
+    pub const SOAP_BUBBLE: FilmStack = FilmStack { eta_outer: 1.0, eta_film: 1.33, eta_inner: 1.0 };
+    /// Oil on water, seen from the air.
+    pub const OIL_ON_WATER: FilmStack = FilmStack { eta_outer: 1.0, eta_film: 1.5, eta_inner: 1.33 };
+
+    /// Everything about the film that does not depend on thickness or wavelength (the indices are
+    /// non-dispersive), so that a caller summing many wavelengths or thicknesses computes it once.
+    pub fn at(&self, cos_theta_1: f64) -> FilmAtAngle {
+        let FilmStack { eta_outer: eta_1, eta_film: eta_2, eta_inner: eta_3 } = *self;
+        let cos_1 = Complex64::new(cos_theta_1, 0.0);
+        let cos_2 = cos_theta_in(eta_1, cos_theta_1, eta_2);
+        let cos_3 = cos_theta_in(eta_1, cos_theta_1, eta_3);
+        let (r13_s, r13_p) = fresnel_r(eta_1, cos_1, eta_3, cos_3);
+        let bare = Polarised { s: r13_s.norm_sqr(), p: r13_p.norm_sqr() };
+        let regime = if cos_theta_1 <= 0.0 {
+            Regime::Grazing
+        } else {
+            let (r12_s, r12_p) = fresnel_r(eta_1, cos_1, eta_2, cos_2);
+            let (r23_s, r23_p) = fresnel_r(eta_2, cos_2, eta_3, cos_3);
+            if cos_2.im == 0.0 {
+                Regime::Propagating {
+                    phase_per_nm: 4.0 * PI * eta_2 * cos_2.re,
+                    s: AirySeries::new(r12_s.re, r23_s),
+                    p: AirySeries::new(r12_p.re, r23_p),
+                }
+            } else {
+                Regime::Evanescent {
+                    decay_per_nm: 4.0 * PI * eta_2 * cos_2.im,
+                    r12: [r12_s, r12_p],
+                    r23: [r23_s, r23_p],
+                }
+            }
+        };
+        FilmAtAngle { bare, regime }
+    }
+}
+
+/// Reflectance for s and p polarisation; unpolarised light reflects their mean.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Polarised {
+    pub s: f64,
+    pub p: f64,
+}
+
+impl Polarised {
+    pub fn unpolarised(self) -> f64 {
+        0.5 * (self.s + self.p)
+    }
+}
+
+/// A film stack at one angle of incidence.
+#[derive(Clone, Copy, Debug)]
+pub struct FilmAtAngle {
+    bare: Polarised,
+    regime: Regime,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Regime {
+    /// cos(theta_1) = 0: any film reflects everything (Eq. 9).
+    Grazing,
+    /// Real angle inside the film: the phase is real and the Airy sum is a Fourier series in it.
+    Propagating { phase_per_nm: f64, s: AirySeries, p: AirySeries },
+    /// Total internal reflection at the outer face: the film is crossed by an evanescent wave
+    /// (frustrated total internal reflection), e^{i delta} is real and decays with thickness.
+    Evanescent { decay_per_nm: f64, r12: [Complex64; 2], r23: [Complex64; 2] },
+}
+
+impl FilmAtAngle {
+    /// Reflectance of a film of thickness `d_nm` at wavelength `lambda_nm`, averaged over a
+    /// spectral bin of width `bin_nm` around it (0 for monochromatic light; Eq. 8).
+    pub fn reflectance(&self, d_nm: f64, lambda_nm: f64, bin_nm: f64) -> Polarised {
+        if d_nm <= 0.0 {
+            return self.bare;
+        }
+        match self.regime {
+            Regime::Grazing => Polarised { s: 1.0, p: 1.0 },
+            Regime::Propagating { phase_per_nm, s, p } => {
+                let bin = PhaseBin::new(phase_per_nm * d_nm, lambda_nm, bin_nm);
+                Polarised { s: s.bin_average(&bin), p: p.bin_average(&bin) }
+            }
+            Regime::Evanescent { decay_per_nm, r12, r23 } => {
+                let z = (-decay_per_nm * d_nm / lambda_nm).exp();
+                let r = |i: usize| ((r12[i] + r23[i] * z) / (1.0 + r12[i] * r23[i] * z)).norm_sqr();
+                Polarised { s: r(0), p: r(1) }
+            }
+        }
+    }
+
+    /// The propagating regime's pieces, for callers that step the phasor along a thickness grid
+    /// themselves (the bake); `None` at grazing incidence or for an evanescent film.
+    pub fn propagating(&self) -> Option<(f64, AirySeries, AirySeries)> {
+        match self.regime {
+            Regime::Propagating { phase_per_nm, s, p } => Some((phase_per_nm, s, p)),
+            _ => None,
+        }
+    }
+}
+
+/// The phase interval that a spectral bin sweeps: delta = phase_nm / lambda for lambda across
+/// [lambda - bin/2, lambda + bin/2] (Eq. 8).
+#[derive(Clone, Copy, Debug)]
+pub struct PhaseBin {
+    /// Centre of the interval, and e^{i delta_centre}.
+    pub delta: f64,
+    pub z: Complex64,
+    /// Width of the interval in radians.
+    pub width: f64,
+}
+
+impl PhaseBin {
+    /// `phase_nm` = 4 pi eta_2 cos(theta_2) d.
+    pub fn new(phase_nm: f64, lambda_nm: f64, bin_nm: f64) -> Self {
+        let (c, w) = PhaseBin::factors(lambda_nm, bin_nm);
+        PhaseBin::from_parts(phase_nm * c, phase_nm * w, Complex64::from_polar(1.0, phase_nm * c))
+    }
+
+    /// (centre, width) of the interval per unit of `phase_nm`.
+    pub fn factors(lambda_nm: f64, bin_nm: f64) -> (f64, f64) {
+        let (hi, lo) = (1.0 / (lambda_nm - 0.5 * bin_nm), 1.0 / (lambda_nm + 0.5 * bin_nm));
+        (0.5 * (hi + lo), hi - lo)
+    }
+
+    /// For callers that step z themselves (the bake).
+    pub fn from_parts(delta: f64, width: f64, z: Complex64) -> Self {
+        PhaseBin { delta, z, width }
+    }
+}
+
+/// R(delta) = A0 + 2 Re[B z / (1 - q z)] with z = e^{i delta} (Eq. 6, 7): the Airy reflectance
+/// |(r12 + r23 z) / (1 + r12 r23 z)|^2 written as its Fourier series in delta and summed in closed
+/// form, for r12 real (a propagating film). Its antiderivative in delta is closed too, which gives
+/// the exact average over a spectral bin (Eq. 8).
+#[derive(Clone, Copy, Debug)]
+pub struct AirySeries {
+    a0: f64,
+    b: Complex64,
+    q: Complex64,
+    /// Widest bin (as W^4) for which the Taylor form of `bin_average` is within TAYLOR_TOLERANCE.
+    taylor_max_w4: f64,
+}
+
+impl AirySeries {
+    fn new(r12: f64, r23: Complex64) -> Self {
+        let one_minus_r12_sq = (1.0 - r12) * (1.0 + r12);
+        let t = r23 * one_minus_r12_sq;
+        let q = -r23 * r12;
+        let q_abs = q.norm();
+        let one_minus_q_sq = (1.0 - q_abs) * (1.0 + q_abs);
+        let t_sq = t.norm_sqr();
+        let a0 = r12 * r12 + t_sq / one_minus_q_sq;
+        let b = t * r12 + q * (t_sq / one_minus_q_sq);
+        // The Taylor form drops (m W)^4 / 1920 of harmonic m, whose amplitude is 2 |B| |q|^(m-1);
+        // summed over m (Eulerian numbers) that is |B| W^4 P(|q|) / (960 (1 - |q|)^5).
+        let eulerian = 1.0 + q_abs * (11.0 + q_abs * (11.0 + q_abs));
+        let taylor_error_per_w4 = b.norm() * eulerian / (960.0 * (1.0 - q_abs).powi(5));
+        AirySeries { a0, b, q, taylor_max_w4: TAYLOR_TOLERANCE / taylor_error_per_w4 }
+    }
+
+    /// The incoherent limit: R12 + (1 - R12)^2 R23 / (1 - R12 R23), the mean of R over a period.
+    pub fn incoherent(&self) -> f64 {
+        self.a0
+    }
+
+    /// Coherent reflectance at a single phase.
+    pub fn at(&self, z: Complex64) -> f64 {
+        let den = Complex64::new(1.0, 0.0) - self.q * z;
+        self.a0 + 2.0 * (self.b * z / den).re
+    }
+
+    /// The mean of R(delta) over the bin's phase interval (Eq. 8). Where the interval is narrow
+    /// against the fringes (whose sharpness grows with |q|), the second-order Taylor form
+    /// R + W^2 R'' / 24 is within TAYLOR_TOLERANCE and needs no logarithm; elsewhere the
+    /// closed-form integral A0 + 2 Re[B (i / q) (ln(1 - q z_b) - ln(1 - q z_a))] / W is used.
+    #[inline]
+    pub fn bin_average(&self, bin: &PhaseBin) -> f64 {
+        let one = Complex64::ONE;
+        let w2 = bin.width * bin.width;
+        if w2 * w2 <= self.taylor_max_w4 {
+            let qz = self.q * bin.z;
+            let inv = (one - qz).inv();
+            let r = self.b * bin.z * inv;
+            // d^2/d delta^2 of z / (1 - q z) is -z (1 + q z) / (1 - q z)^3.
+            let r_second = r * (one + qz) * inv * inv;
+            self.a0 + 2.0 * (r.re - r_second.re * (w2 / 24.0))
+        } else {
+            // Only the real part of (i B / q) ln(1 - q z) is needed: ln|1 - q z| and arg(1 - q z).
+            let k = Complex64::i() * self.b / self.q;
+            let half = 0.5 * bin.width;
+            let re_log = |delta: f64| {
+                let u = one - self.q * Complex64::from_polar(1.0, delta);
+                k.re * 0.5 * u.norm_sqr().ln() - k.im * u.im.atan2(u.re)
+            };
+            self.a0 + 2.0 * (re_log(bin.delta + half) - re_log(bin.delta - half)) / bin.width
+        }
+    }
+}
+
+/// Largest error in reflectance that `bin_average` accepts from its Taylor form: far below what a
+/// colour difference can show (dE2000 = 0.1 is about 3e-4 in reflectance).
+pub const TAYLOR_TOLERANCE: f64 = 1e-7;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The textbook Airy formula, for checking the series form against.
+    fn airy_direct(stack: &FilmStack, cos_theta_1: f64, d_nm: f64, lambda_nm: f64) -> Polarised {
+        let (e1, e2, e3) = (stack.eta_outer, stack.eta_film, stack.eta_inner);
+        let c1 = Complex64::new(cos_theta_1, 0.0);
+        let c2 = cos_theta_in(e1, cos_theta_1, e2);
+        let c3 = cos_theta_in(e1, cos_theta_1, e3);
+        let (a_s, a_p) = fresnel_r(e1, c1, e2, c2);
+        let (b_s, b_p) = fresnel_r(e2, c2, e3, c3);
+        let z = (Complex64::i() * 4.0 * PI * e2 * c2 * d_nm / lambda_nm).exp();
+        let r = |a: Complex64, b: Complex64| ((a + b * z) / (1.0 + a * b * z)).norm_sqr();
+        Polarised { s: r(a_s, b_s), p: r(a_p, b_p) }
+    }
+
+    #[test]
+    fn series_form_equals_the_airy_formula() {
+        let stacks = [
+            FilmStack::SOAP_BUBBLE,
+            FilmStack::OIL_ON_WATER,
+            FilmStack { eta_outer: 1.5, eta_film: 1.33, eta_inner: 1.0 },
+            FilmStack { eta_outer: 1.0, eta_film: 2.4, eta_inner: 1.5 },
+        ];
+        for stack in stacks {
+            for &cos in &[1.0, 0.9, 0.5, 0.2, 0.05] {
+                let film = stack.at(cos);
+                for &d in &[1.0, 37.0, 250.0, 1999.0] {
+                    for &lambda in &[380.0, 555.0, 780.0] {
+                        let got = film.reflectance(d, lambda, 0.0);
+                        let want = airy_direct(&stack, cos, d, lambda);
+                        assert!((got.s - want.s).abs() < 1e-12, "{stack:?} {cos} {d} {lambda}");
+                        assert!((got.p - want.p).abs() < 1e-12, "{stack:?} {cos} {d} {lambda}");
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! Command-line interface of `thinfilm-bake`.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::{BufRead, Write};
+use std::path::PathBuf;
+use std::time::Instant;
+use thinfilm_bake::accuracy::{self, Accuracy};
+use thinfilm_bake::lut::{Axis, Lut, LutSpec, Precision};
+use thinfilm_bake::{bake, lut_file, FilmStack, Illuminant, Spectrum, WavelengthGrid};
+
+#[derive(Parser)]
+#[command(
+    name = "thinfilm-bake",
+    version,
+    about = "Bake thin-film interference colours into an EXR lookup table",
+    long_about = "Tabulates the reflectance of a thin film (multiple-beam Airy sum, s and p \
+        polarisation, integrated against the CIE 1931 observer under an illuminant, in linear \
+        Rec.709 RGB) over film thickness and cos(theta), writes it as an OpenEXR LUT, and reports \
+        the LUT's error against the direct 1 nm spectral sum as CIEDE2000.\n\n\
+        With no options it writes the default soap-film LUT to thinfilm_lut.exr.",
+    args_conflicts_with_subcommands = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    bake: BakeArgs,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Read lines "d_nm cos_theta" on standard input, print "r g b" (linear Rec.709) for each.
+    Eval(EvalArgs),
+}
+
+/// The film and the spectral sum.
+#[derive(Args, Clone)]
+struct Physics {
+    /// Refractive index of the film.
+    #[arg(long, default_value_t = 1.33)]
+    film_ior: f64,
+    /// Refractive index of the medium the light comes from.
+    #[arg(long, default_value_t = 1.0)]
+    outer_ior: f64,
+    /// Refractive index of the medium behind the film.
+    #[arg(long, default_value_t = 1.0)]
+    inner_ior: f64,
+    /// Illuminant: d65, e (equal energy) or a (incandescent).
+    #[arg(long, default_value = "d65")]
+    illuminant: Illuminant,
+    /// Wavelength step of the spectral sum, in nm (360-830 nm).
+    #[arg(long, default_value_t = 1.0)]
+    step: f64,
+}
+
+impl Physics {
+    fn stack(&self) -> Result<FilmStack> {
+        for (name, n) in [("--film-ior", self.film_ior), ("--outer-ior", self.outer_ior), ("--inner-ior", self.inner_ior)] {
+            if !(n.is_finite() && n > 0.0) {
+                bail!("{name} {n}: expected a positive refractive index");
+            }
+        }
+        Ok(FilmStack { eta_outer: self.outer_ior, eta_film: self.film_ior, eta_inner: self.inner_ior })
+    }
+
+    fn step(&self) -> Result<f64> {
+        if !(self.step > 0.0 && self.step <= 470.0) {
+            bail!("--step {}: expected a wavelength step in nm, above 0 and at most 470", self.step);
+        }
+        Ok(self.step)
+    }
+}
+
+#[derive(Args)]
+struct BakeArgs {
+    /// Output EXR file.
+    #[arg(long, default_value = "thinfilm_lut.exr")]
+    out: PathBuf,
+    /// Film thickness range in nm, as MIN..MAX.
+    #[arg(long, default_value = "0..2000", value_parser = parse_range)]
+    thickness: (f64, f64),
+    /// Table size as WxH: W thickness samples by H cos(theta) samples.
+    #[arg(long, default_value = "1024x192", value_parser = parse_size, conflicts_with = "max_error")]
+    size: (usize, usize),
+    /// Texel precision in the file: half or float.
+    #[arg(long, default_value = "half")]
+    precision: Precision,
+    /// Sample spacing along thickness and cos(theta), as D,C with each linear or sqrt.
+    #[arg(long, default_value = "sqrt,sqrt", value_parser = parse_axes)]
+    axes: (Axis, Axis),
+    /// Pick the smallest size whose measured max dE2000 (cos >= 0.02) is at most DE.
+    #[arg(long, value_name = "DE")]
+    max_error: Option<f64>,
+    /// Random points for the error measurement (plus the domain edges).
+    #[arg(long, default_value_t = 100_000)]
+    points: usize,
+    /// Seed of the error measurement's points.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    physics: Physics,
+}
+
+#[derive(Args)]
+struct EvalArgs {
+    /// Sample this LUT exactly as the renderer does, instead of the direct spectral sum.
+    #[arg(long)]
+    lut: Option<PathBuf>,
+    #[command(flatten)]
+    physics: Physics,
+}
+
+fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s.split_once("..").ok_or_else(|| format!("'{s}': expected MIN..MAX in nm, e.g. 0..2000"))?;
+    let num = |t: &str| t.trim().parse::<f64>().map_err(|_| format!("'{t}' is not a number"));
+    let (a, b) = (num(a)?, num(b)?);
+    if !(a.is_finite() && b.is_finite() && 0.0 <= a && a < b) {
+        return Err(format!("'{s}': expected 0 <= MIN < MAX"));
+    }
+    Ok((a, b))
+}
+
+fn parse_size(s: &str) -> Result<(usize, usize), String> {
+    let (w, h) = s.split_once('x').ok_or_else(|| format!("'{s}': expected WxH, e.g. 1024x192"))?;
+    let num = |t: &str| t.parse::<usize>().map_err(|_| format!("'{t}' is not a whole number"));
+    let (w, h) = (num(w)?, num(h)?);
+    let max = lut_file::MAX_SAMPLES;
+    if !(2..=max).contains(&w) || !(2..=max).contains(&h) {
+        return Err(format!("'{s}': each side must be 2..={max}"));
+    }
+    Ok((w, h))
+}
+
+fn parse_axes(s: &str) -> Result<(Axis, Axis), String> {
+    let (d, c) = s.split_once(',').ok_or_else(|| format!("'{s}': expected D,C, e.g. sqrt,sqrt"))?;
+    Ok((d.parse()?, c.parse()?))
+}
+
+pub fn run() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Eval(args)) => eval(&args),
+        None => bake_command(&cli.bake),
+    }
+}
+
+/// Sizes tried by --max-error, smallest first.
+const SIZE_LADDER: [(usize, usize); 10] = [
+    (128, 32),
+    (256, 32),
+    (256, 64),
+    (512, 64),
+    (512, 128),
+    (1024, 128),
+    (1024, 192),
+    (1024, 256),
+    (2048, 256),
+    (2048, 512),
+];
+
+fn bake_command(args: &BakeArgs) -> Result<()> {
+    let base = LutSpec {
+        width: args.size.0,
+        height: args.size.1,
+        thickness_nm: args.thickness,
+        thickness_axis: args.axes.0,
+        cos_range: (0.0, 1.0),
+        cos_axis: args.axes.1,
+        stack: args.physics.stack()?,
+        illuminant: args.physics.illuminant,
+        step_nm: args.physics.step()?,
+        precision: args.precision,
+    };
+    let reference = Spectrum::reference(base.illuminant);
+    let candidates: Vec<LutSpec> = match args.max_error {
+        None => vec![base],
+        Some(de) if de > 0.0 => SIZE_LADDER.iter().map(|&(width, height)| LutSpec { width, height, ..base }).collect(),
+        Some(de) => bail!("--max-error {de}: expected a positive dE2000"),
+    };
+    let mut chosen = None;
+    for spec in candidates {
+        let started = Instant::now();
+        let lut = bake_with_progress(&spec);
+        let baked_in = started.elapsed();
+        let points = accuracy::test_points(&spec, args.points, args.seed);
+        let error = accuracy::measure(&lut, &reference, &points);
+        eprintln!("{}x{}: baked in {:.2} s, max dE2000 {:.4} (cos >= 0.02)", spec.width, spec.height, baked_in.as_secs_f64(), error.main.max);
+        let good = args.max_error.is_none_or(|de| error.main.max <= de);
+        chosen = Some((lut, error));
+        if good {
+            break;
+        }
+    }
+    let (lut, error) = chosen.expect("at least one candidate");
+    if let Some(de) = args.max_error {
+        if error.main.max > de {
+            bail!("no size up to {}x{} reaches max dE2000 {de}; nothing written", lut.spec.width, lut.spec.height);
+        }
+    }
+    lut_file::write_lut(&args.out, &lut)?;
+    report(&args.out, &lut, &error)
+}
+
+fn bake_with_progress(spec: &LutSpec) -> Lut {
+    let bar = ProgressBar::new(spec.height as u64).with_message(format!("baking {}x{}", spec.width, spec.height));
+    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows").expect("valid template"));
+    let lut = bake::bake(spec, &|done| bar.set_position(done as u64));
+    bar.finish_and_clear();
+    lut
+}
+
+fn report(path: &std::path::Path, lut: &Lut, error: &Accuracy) -> Result<()> {
+    let bytes = std::fs::metadata(path).with_context(|| format!("{}", path.display()))?.len();
+    println!("wrote {} ({} bytes): {}", path.display(), bytes, lut.spec);
+    println!("error against the direct 1 nm spectral sum, sampled as the renderer samples:");
+    println!("  cos >= {}: {}", accuracy::GRAZING_COS, error.main);
+    println!("  cos <  {}: {}", accuracy::GRAZING_COS, error.grazing);
+    Ok(())
+}
+
+fn eval(args: &EvalArgs) -> Result<()> {
+    let lut = args.lut.as_deref().map(lut_file::read_lut).transpose()?;
+    let stack = args.physics.stack()?;
+    let spectrum = Spectrum::new(args.physics.illuminant, WavelengthGrid::Step(args.physics.step()?));
+    let stdin = std::io::stdin();
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    for (n, line) in stdin.lock().lines().enumerate() {
+        let line = line.context("reading standard input")?;
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        let parsed = match fields[..] {
+            [d, c] => d.parse::<f64>().ok().zip(c.parse::<f64>().ok()),
+            _ => None,
+        };
+        let Some((d_nm, cos_theta)) = parsed.filter(|&(d, c)| d.is_finite() && d >= 0.0 && (0.0..=1.0).contains(&c)) else {
+            bail!("standard input line {}: '{line}': expected 'd_nm cos_theta' with d_nm >= 0 and cos_theta in [0, 1]", n + 1);
+        };
+        let rgb = match &lut {
+            Some(lut) => lut.sample(d_nm as f32, cos_theta as f32).map(f64::from),
+            None => spectrum.film_rgb(&stack, d_nm, cos_theta).to_array(),
+        };
+        writeln!(out, "{} {} {}", rgb[0], rgb[1], rgb[2])?;
+    }
+    Ok(())
+}

@@ -1,0 +1,17 @@
+//! Spectral thin-film interference, written once: Fresnel coefficients, the Airy multiple-beam
+//! sum, CIE integration to linear Rec.709, and the EXR lookup table that the renderer samples.
+//! The model and its equations are in `MODEL.md` beside this crate.
+
+pub mod airy;
+pub mod cie;
+pub mod colour;
+pub mod fresnel;
+pub mod spectral;
+
+pub use airy::{FilmAtAngle, FilmStack, Polarised};
+pub use cie::Illuminant;
+pub use spectral::{Spectrum, WavelengthGrid};
+pub mod bake;
+pub mod lut;
+pub mod accuracy;
+pub mod lut_file;

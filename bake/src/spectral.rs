@@ -1,0 +1,92 @@
+//! Spectral integration of film reflectance against the CIE observer under an illuminant, straight
+//! to linear Rec.709 RGB (MODEL.md, Eq. 10-11).
+
+use crate::airy::{FilmAtAngle, FilmStack};
+use crate::cie::{cmf_xyz, Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+use crate::colour::{delta_e_2000, rec709_to_xyz, xyz_to_lab};
+use glam::{DMat3, DVec3};
+
+/// Where the spectrum is sampled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WavelengthGrid {
+    /// 360, 360 + step, ... up to 830 nm: the CIE tabulation practice (step 1 is the reference).
+    Step(f64),
+    /// `n` equal bins over 360-830 nm, sampled at their centres: for few-sample methods.
+    Count(usize),
+}
+
+/// One wavelength sample: its bin, and its weight in linear Rec.709 RGB.
+#[derive(Clone, Copy, Debug)]
+pub struct SpectralSample {
+    pub lambda_nm: f64,
+    pub bin_nm: f64,
+    pub rgb_weight: DVec3,
+}
+
+/// A spectral sum ready to run: the samples, and the colour space they land in.
+#[derive(Clone, Debug)]
+pub struct Spectrum {
+    pub illuminant: Illuminant,
+    pub grid: WavelengthGrid,
+    pub samples: Vec<SpectralSample>,
+    /// XYZ of a perfect reflector (Y = 1), the white of the RGB space and of CIELAB.
+    pub white_xyz: DVec3,
+    pub rgb_to_xyz: DMat3,
+}
+
+impl Spectrum {
+    pub fn new(illuminant: Illuminant, grid: WavelengthGrid) -> Self {
+        let span = LAMBDA_MAX_NM - LAMBDA_MIN_NM;
+        let (lambdas, bin_nm): (Vec<f64>, f64) = match grid {
+            WavelengthGrid::Step(step) => {
+                let n = (span / step + 1e-9).floor() as usize + 1;
+                ((0..n).map(|k| LAMBDA_MIN_NM + k as f64 * step).collect(), step)
+            }
+            WavelengthGrid::Count(n) => {
+                let bin = span / n as f64;
+                ((0..n).map(|k| LAMBDA_MIN_NM + (k as f64 + 0.5) * bin).collect(), bin)
+            }
+        };
+        let xyz_weights: Vec<DVec3> = lambdas
+            .iter()
+            .map(|&l| DVec3::from_array(cmf_xyz(l)) * illuminant.spd(l))
+            .collect();
+        // k = 1 / sum(S y_bar): a perfect reflector has Y = 1 (Eq. 10).
+        let k = 1.0 / xyz_weights.iter().map(|w| w.y).sum::<f64>();
+        let white_xyz = xyz_weights.iter().sum::<DVec3>() * k;
+        let rgb_to_xyz = rec709_to_xyz(white_xyz);
+        let xyz_to_rgb = rgb_to_xyz.inverse();
+        let samples = lambdas
+            .iter()
+            .zip(&xyz_weights)
+            .map(|(&lambda_nm, &w)| SpectralSample { lambda_nm, bin_nm, rgb_weight: xyz_to_rgb * (w * k) })
+            .collect();
+        Spectrum { illuminant, grid, samples, white_xyz, rgb_to_xyz }
+    }
+
+    /// The CIE reference: 1 nm steps.
+    pub fn reference(illuminant: Illuminant) -> Self {
+        Spectrum::new(illuminant, WavelengthGrid::Step(1.0))
+    }
+
+    /// Linear Rec.709 reflectance factor of the film: the direct spectral sum.
+    pub fn film_rgb(&self, stack: &FilmStack, d_nm: f64, cos_theta_1: f64) -> DVec3 {
+        self.film_rgb_at(&stack.at(cos_theta_1), d_nm)
+    }
+
+    pub fn film_rgb_at(&self, film: &FilmAtAngle, d_nm: f64) -> DVec3 {
+        self.samples
+            .iter()
+            .map(|s| s.rgb_weight * film.reflectance(d_nm, s.lambda_nm, s.bin_nm).unpolarised())
+            .sum()
+    }
+
+    /// CIELAB of a linear Rec.709 colour, white = the perfect reflector under this illuminant.
+    pub fn lab(&self, rgb: DVec3) -> DVec3 {
+        xyz_to_lab(self.rgb_to_xyz * rgb, self.white_xyz)
+    }
+
+    pub fn delta_e(&self, rgb_1: DVec3, rgb_2: DVec3) -> f64 {
+        delta_e_2000(self.lab(rgb_1), self.lab(rgb_2))
+    }
+}
