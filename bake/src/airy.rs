@@ -120,26 +120,23 @@ pub struct PhaseBin {
     /// Centre of the interval, and e^{i delta_centre}.
     pub delta: f64,
     pub z: Complex64,
-    /// Width of the interval in radians.
+    /// Width W of the interval in radians, and e^{i W / 2}.
     pub width: f64,
+    pub half_turn: Complex64,
 }
 
 impl PhaseBin {
     /// `phase_nm` = 4 pi eta_2 cos(theta_2) d.
     pub fn new(phase_nm: f64, lambda_nm: f64, bin_nm: f64) -> Self {
         let (c, w) = PhaseBin::factors(lambda_nm, bin_nm);
-        PhaseBin::from_parts(phase_nm * c, phase_nm * w, Complex64::from_polar(1.0, phase_nm * c))
+        let (delta, width) = (phase_nm * c, phase_nm * w);
+        PhaseBin { delta, z: Complex64::from_polar(1.0, delta), width, half_turn: Complex64::from_polar(1.0, 0.5 * width) }
     }
 
     /// (centre, width) of the interval per unit of `phase_nm`.
     pub fn factors(lambda_nm: f64, bin_nm: f64) -> (f64, f64) {
         let (hi, lo) = (1.0 / (lambda_nm - 0.5 * bin_nm), 1.0 / (lambda_nm + 0.5 * bin_nm));
         (0.5 * (hi + lo), hi - lo)
-    }
-
-    /// For callers that step z themselves (the bake).
-    pub fn from_parts(delta: f64, width: f64, z: Complex64) -> Self {
-        PhaseBin { delta, z, width }
     }
 }
 
@@ -200,14 +197,16 @@ impl AirySeries {
             let r_second = r * (one + qz) * inv * inv;
             self.a0 + 2.0 * (r.re - r_second.re * (w2 / 24.0))
         } else {
-            // Only the real part of (i B / q) ln(1 - q z) is needed: ln|1 - q z| and arg(1 - q z).
+            // Re[(i B / q) (ln u_b - ln u_a)] with u = 1 - q z at the two ends: one logarithm of
+            // |u_b|^2 / |u_a|^2 and one angle of u_b conj(u_a). Both u have a positive real part
+            // (|q| < 1), so the angle difference needs no unwrapping.
             let k = Complex64::i() * self.b / self.q;
-            let half = 0.5 * bin.width;
-            let re_log = |delta: f64| {
-                let u = one - self.q * Complex64::from_polar(1.0, delta);
-                k.re * 0.5 * u.norm_sqr().ln() - k.im * u.im.atan2(u.re)
-            };
-            self.a0 + 2.0 * (re_log(bin.delta + half) - re_log(bin.delta - half)) / bin.width
+            let u_a = one - self.q * bin.z * bin.half_turn.conj();
+            let u_b = one - self.q * bin.z * bin.half_turn;
+            let ratio = u_b * u_a.conj();
+            let d_ln_abs = 0.5 * (u_b.norm_sqr() / u_a.norm_sqr()).ln();
+            let d_arg = ratio.im.atan2(ratio.re);
+            self.a0 + 2.0 * (k.re * d_ln_abs - k.im * d_arg) / bin.width
         }
     }
 }

@@ -46,25 +46,51 @@ pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<DV
     let mut rgb = vec![DVec3::ZERO; spec.width];
     for s in &spectrum.samples {
         let (centre, width) = PhaseBin::factors(s.lambda_nm, s.bin_nm);
-        let k = phase_per_nm * centre;
-        let (mut z, mut step) = (Complex64::ONE, Complex64::ONE);
-        let step_growth = Complex64::from_polar(1.0, 2.0 * k * d_quadratic);
+        let mut delta = Phasor::new(phase_per_nm * centre, d_linear, d_quadratic);
+        let mut half_width = Phasor::new(0.5 * phase_per_nm * width, d_linear, d_quadratic);
         for (i, (&d_nm, out)) in d.iter().zip(rgb.iter_mut()).enumerate() {
             if i % REANCHOR == 0 {
-                let di = i as f64;
-                z = Complex64::from_polar(1.0, k * d_nm);
-                step = Complex64::from_polar(1.0, k * (d_linear + d_quadratic * (2.0 * di + 1.0)));
+                delta.anchor(i, d_nm);
+                half_width.anchor(i, d_nm);
             }
             let r = if d_nm <= 0.0 {
                 film.reflectance(d_nm, s.lambda_nm, s.bin_nm).unpolarised()
             } else {
-                let bin = PhaseBin::from_parts(k * d_nm, phase_per_nm * d_nm * width, z);
+                let bin = PhaseBin { delta: delta.k * d_nm, z: delta.z, width: 2.0 * half_width.k * d_nm, half_turn: half_width.z };
                 0.5 * (airy_s.bin_average(&bin) + airy_p.bin_average(&bin))
             };
             *out += s.rgb_weight * r;
-            z *= step;
-            step *= step_growth;
+            delta.advance();
+            half_width.advance();
         }
     }
     rgb
+}
+
+/// e^{i k d_i} along the column index i, for d_i = a + b i + c i^2: each step multiplies by
+/// e^{i k (d_{i+1} - d_i)}, which itself turns by e^{i 2 k c} per step.
+struct Phasor {
+    k: f64,
+    d_linear: f64,
+    d_quadratic: f64,
+    z: Complex64,
+    step: Complex64,
+    step_growth: Complex64,
+}
+
+impl Phasor {
+    fn new(k: f64, d_linear: f64, d_quadratic: f64) -> Self {
+        let step_growth = Complex64::from_polar(1.0, 2.0 * k * d_quadratic);
+        Phasor { k, d_linear, d_quadratic, z: Complex64::ONE, step: Complex64::ONE, step_growth }
+    }
+
+    fn anchor(&mut self, i: usize, d_nm: f64) {
+        self.z = Complex64::from_polar(1.0, self.k * d_nm);
+        self.step = Complex64::from_polar(1.0, self.k * (self.d_linear + self.d_quadratic * (2.0 * i as f64 + 1.0)));
+    }
+
+    fn advance(&mut self) {
+        self.z *= self.step;
+        self.step *= self.step_growth;
+    }
 }

@@ -2,16 +2,17 @@
 //! sum, CIE integration to linear Rec.709, and the EXR lookup table that the renderer samples.
 //! The model and its equations are in `MODEL.md` beside this crate.
 
+pub mod accuracy;
 pub mod airy;
+pub mod atomic_file;
+pub mod bake;
 pub mod cie;
 pub mod colour;
 pub mod fresnel;
+pub mod lut;
+pub mod lut_file;
 pub mod spectral;
 
 pub use airy::{FilmAtAngle, FilmStack, Polarised};
 pub use cie::Illuminant;
 pub use spectral::{Spectrum, WavelengthGrid};
-pub mod bake;
-pub mod lut;
-pub mod accuracy;
-pub mod lut_file;

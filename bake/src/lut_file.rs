@@ -11,7 +11,8 @@ use crate::cie::{Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM, OBSERVER};
 use crate::lut::{Axis, Lut, LutSpec, Precision, FORMAT_VERSION};
 use exr::prelude::*;
 use std::collections::BTreeMap;
-use std::io::{Cursor, Write};
+use crate::atomic_file::write_atomically;
+use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::result::Result;
 
@@ -80,11 +81,7 @@ fn header_entries(s: &LutSpec) -> Vec<(&'static str, String)> {
 pub fn write_lut(path: &Path, lut: &Lut) -> Result<(), LutError> {
     let err = |kind: LutErrorKind| LutError { path: path.to_path_buf(), kind };
     let bytes = encode(lut).map_err(|e| err(e.into()))?;
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| err(e.into()))?;
-    tmp.write_all(&bytes).map_err(|e| err(e.into()))?;
-    tmp.persist(path).map_err(|e| err(e.error.into()))?;
-    Ok(())
+    write_atomically(path, &bytes).map_err(|e| err(e.into()))
 }
 
 fn encode(lut: &Lut) -> exr::error::Result<Vec<u8>> {
