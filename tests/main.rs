@@ -1,1 +1,5 @@
-mod placeholder {}
+//! Cross-crate accuracy and end-to-end tests, one binary with a module per topic.
+
+mod lut_accuracy;
+mod lut_files;
+mod physics;

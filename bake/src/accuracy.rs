@@ -47,7 +47,11 @@ impl ErrorStats {
 
 impl std::fmt::Display for ErrorStats {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "mean {:.4} / p99 {:.4} / max {:.4} dE2000 ({} points)", self.mean, self.p99, self.max, self.count)
+        write!(
+            f,
+            "mean {:.4} / p99 {:.4} / max {:.4} dE2000 ({} points)",
+            self.mean, self.p99, self.max, self.count
+        )
     }
 }
 
@@ -103,6 +107,7 @@ pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
             (reference.delta_e(got, want), p)
         })
         .collect();
-    let (grazing, main): (Vec<_>, Vec<_>) = errors.into_iter().partition(|(_, p)| (p.cos_theta as f64) < GRAZING_COS);
+    let (grazing, main): (Vec<_>, Vec<_>) =
+        errors.into_iter().partition(|(_, p)| (p.cos_theta as f64) < GRAZING_COS);
     Accuracy { main: ErrorStats::of(main), grazing: ErrorStats::of(grazing) }
 }

@@ -130,7 +130,12 @@ impl PhaseBin {
     pub fn new(phase_nm: f64, lambda_nm: f64, bin_nm: f64) -> Self {
         let (c, w) = PhaseBin::factors(lambda_nm, bin_nm);
         let (delta, width) = (phase_nm * c, phase_nm * w);
-        PhaseBin { delta, z: Complex64::from_polar(1.0, delta), width, half_turn: Complex64::from_polar(1.0, 0.5 * width) }
+        PhaseBin {
+            delta,
+            z: Complex64::from_polar(1.0, delta),
+            width,
+            half_turn: Complex64::from_polar(1.0, 0.5 * width),
+        }
     }
 
     /// (centre, width) of the interval per unit of `phase_nm`.

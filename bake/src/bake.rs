@@ -56,7 +56,12 @@ pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<DV
             let r = if d_nm <= 0.0 {
                 film.reflectance(d_nm, s.lambda_nm, s.bin_nm).unpolarised()
             } else {
-                let bin = PhaseBin { delta: delta.k * d_nm, z: delta.z, width: 2.0 * half_width.k * d_nm, half_turn: half_width.z };
+                let bin = PhaseBin {
+                    delta: delta.k * d_nm,
+                    z: delta.z,
+                    width: 2.0 * half_width.k * d_nm,
+                    half_turn: half_width.z,
+                };
                 0.5 * (airy_s.bin_average(&bin) + airy_p.bin_average(&bin))
             };
             *out += s.rgb_weight * r;
@@ -86,7 +91,8 @@ impl Phasor {
 
     fn anchor(&mut self, i: usize, d_nm: f64) {
         self.z = Complex64::from_polar(1.0, self.k * d_nm);
-        self.step = Complex64::from_polar(1.0, self.k * (self.d_linear + self.d_quadratic * (2.0 * i as f64 + 1.0)));
+        self.step =
+            Complex64::from_polar(1.0, self.k * (self.d_linear + self.d_quadratic * (2.0 * i as f64 + 1.0)));
     }
 
     fn advance(&mut self) {

@@ -88,10 +88,15 @@ impl<const N: usize> Table<N> {
         for line in text.lines().filter(|l| l.starts_with(|c: char| c.is_ascii_digit())) {
             let mut fields = line.split(',').map(|f| f.trim().parse::<f64>());
             let lambda = fields.next().and_then(Result::ok).expect("wavelength column");
-            assert_eq!(lambda, LAMBDA_MIN_NM + rows.len() as f64, "CIE table rows must be 1 nm apart: {line}");
+            assert_eq!(
+                lambda,
+                LAMBDA_MIN_NM + rows.len() as f64,
+                "CIE table rows must be 1 nm apart: {line}"
+            );
             let mut row = [0.0; N];
             for v in row.iter_mut() {
-                *v = fields.next().and_then(Result::ok).unwrap_or_else(|| panic!("bad CIE table row: {line}"));
+                *v =
+                    fields.next().and_then(Result::ok).unwrap_or_else(|| panic!("bad CIE table row: {line}"));
             }
             rows.push(row);
         }
@@ -131,7 +136,9 @@ mod tests {
         let c2: f64 = 1.435e7;
         for l in (360..=830).step_by(7) {
             let l = l as f64;
-            let planck = 100.0 * (560.0 / l).powi(5) * ((c2 / (2848.0 * 560.0)).exp_m1() / (c2 / (2848.0 * l)).exp_m1());
+            let planck = 100.0
+                * (560.0 / l).powi(5)
+                * ((c2 / (2848.0 * 560.0)).exp_m1() / (c2 / (2848.0 * l)).exp_m1());
             assert!((Illuminant::A.spd(l) - planck).abs() < 1e-3, "{l}");
         }
     }

@@ -20,7 +20,8 @@ use thinfilm_bake::{bake, lut_file, FilmStack, Illuminant, Spectrum, WavelengthG
         Rec.709 RGB) over film thickness and cos(theta), writes it as an OpenEXR LUT, and reports \
         the LUT's error against the direct 1 nm spectral sum as CIEDE2000.\n\n\
         With no options it writes the default soap-film LUT to thinfilm_lut.exr.",
-    args_conflicts_with_subcommands = true
+    args_conflicts_with_subcommands = true,
+    allow_negative_numbers = true
 )]
 struct Cli {
     #[command(subcommand)]
@@ -32,6 +33,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Read lines "d_nm cos_theta" on standard input, print "r g b" (linear Rec.709) for each.
+    #[command(allow_negative_numbers = true)]
     Eval(EvalArgs),
 }
 
@@ -57,7 +59,9 @@ struct Physics {
 
 impl Physics {
     fn stack(&self) -> Result<FilmStack> {
-        for (name, n) in [("--film-ior", self.film_ior), ("--outer-ior", self.outer_ior), ("--inner-ior", self.inner_ior)] {
+        for (name, n) in
+            [("--film-ior", self.film_ior), ("--outer-ior", self.outer_ior), ("--inner-ior", self.inner_ior)]
+        {
             if !(n.is_finite() && n > 0.0) {
                 bail!("{name} {n}: expected a positive refractive index");
             }
@@ -176,7 +180,9 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
     let reference = Spectrum::reference(base.illuminant);
     let candidates: Vec<LutSpec> = match args.max_error {
         None => vec![base],
-        Some(de) if de > 0.0 => SIZE_LADDER.iter().map(|&(width, height)| LutSpec { width, height, ..base }).collect(),
+        Some(de) if de > 0.0 => {
+            SIZE_LADDER.iter().map(|&(width, height)| LutSpec { width, height, ..base }).collect()
+        }
         Some(de) => bail!("--max-error {de}: expected a positive dE2000"),
     };
     let mut chosen = None;
@@ -186,7 +192,13 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
         let baked_in = started.elapsed();
         let points = accuracy::test_points(&spec, args.points, args.seed);
         let error = accuracy::measure(&lut, &reference, &points);
-        eprintln!("{}x{}: baked in {:.2} s, max dE2000 {:.4} (cos >= 0.02)", spec.width, spec.height, baked_in.as_secs_f64(), error.main.max);
+        eprintln!(
+            "{}x{}: baked in {:.2} s, max dE2000 {:.4} (cos >= 0.02)",
+            spec.width,
+            spec.height,
+            baked_in.as_secs_f64(),
+            error.main.max
+        );
         let good = args.max_error.is_none_or(|de| error.main.max <= de);
         chosen = Some((lut, error));
         if good {
@@ -196,7 +208,11 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
     let (lut, error) = chosen.expect("at least one candidate");
     if let Some(de) = args.max_error {
         if error.main.max > de {
-            bail!("no size up to {}x{} reaches max dE2000 {de}; nothing written", lut.spec.width, lut.spec.height);
+            bail!(
+                "no size up to {}x{} reaches max dE2000 {de}; nothing written",
+                lut.spec.width,
+                lut.spec.height
+            );
         }
     }
     lut_file::write_lut(&args.out, &lut)?;
@@ -204,7 +220,8 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
 }
 
 fn bake_with_progress(spec: &LutSpec) -> Lut {
-    let bar = ProgressBar::new(spec.height as u64).with_message(format!("baking {}x{}", spec.width, spec.height));
+    let bar =
+        ProgressBar::new(spec.height as u64).with_message(format!("baking {}x{}", spec.width, spec.height));
     bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows").expect("valid template"));
     let lut = bake::bake(spec, &|done| bar.set_position(done as u64));
     bar.finish_and_clear();
@@ -233,7 +250,9 @@ fn eval(args: &EvalArgs) -> Result<()> {
             [d, c] => d.parse::<f64>().ok().zip(c.parse::<f64>().ok()),
             _ => None,
         };
-        let Some((d_nm, cos_theta)) = parsed.filter(|&(d, c)| d.is_finite() && d >= 0.0 && (0.0..=1.0).contains(&c)) else {
+        let Some((d_nm, cos_theta)) =
+            parsed.filter(|&(d, c)| d.is_finite() && d >= 0.0 && (0.0..=1.0).contains(&c))
+        else {
             bail!("standard input line {}: '{line}': expected 'd_nm cos_theta' with d_nm >= 0 and cos_theta in [0, 1]", n + 1);
         };
         let rgb = match &lut {

@@ -10,6 +10,10 @@ use num_complex::Complex64;
 /// `cos_theta_1` in the medium of index `eta_1` (Snell's invariant eta sin(theta), Eq. 1).
 /// The evanescent branch takes a positive imaginary part, so that e^{i delta} decays with depth.
 pub fn cos_theta_in(eta_1: f64, cos_theta_1: f64, eta_j: f64) -> Complex64 {
+    if eta_j == eta_1 {
+        // Exactly: no refraction, so equal indices give exactly no interface.
+        return Complex64::new(cos_theta_1, 0.0);
+    }
     let sin2_theta_1 = (1.0 - cos_theta_1 * cos_theta_1).max(0.0);
     let cos2_theta_j = 1.0 - (eta_1 / eta_j).powi(2) * sin2_theta_1;
     if cos2_theta_j >= 0.0 {

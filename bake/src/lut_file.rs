@@ -7,11 +7,11 @@
 //! files. Readers reject a header with a key missing, repeated, unknown, or contradicting the image.
 
 use crate::airy::FilmStack;
+use crate::atomic_file::write_atomically;
 use crate::cie::{Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM, OBSERVER};
 use crate::lut::{Axis, Lut, LutSpec, Precision, FORMAT_VERSION};
 use exr::prelude::*;
 use std::collections::BTreeMap;
-use crate::atomic_file::write_atomically;
 use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::result::Result;
@@ -97,7 +97,11 @@ fn encode(lut: &Lut) -> exr::error::Result<Vec<u8>> {
     let mut attributes = LayerAttributes::named("thinfilm-lut");
     attributes.software_name = Some(Text::from(concat!("thinfilm-bake ", env!("CARGO_PKG_VERSION"))));
     attributes.other.insert(Text::from(ATTRIBUTE), AttributeValue::Text(Text::from(header_text(s).as_str())));
-    let encoding = Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
+    let encoding = Encoding {
+        compression: Compression::ZIP16,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    };
     let channels = AnyChannels::sort(smallvec::smallvec![channel(0, "R"), channel(1, "G"), channel(2, "B")]);
     let image = Image::from_layer(Layer::new((s.width, s.height), attributes, encoding, channels));
     let mut bytes = Vec::new();
@@ -137,12 +141,10 @@ pub fn decode(bytes: &[u8]) -> Result<Lut, LutErrorKind> {
     }
     let mut planes = Vec::new();
     for name in ["R", "G", "B"] {
-        let channel = layer
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name == Text::from(name))
-            .ok_or_else(|| LutErrorKind::Channels(format!("channel {name} is missing (a LUT has R, G, B)")))?;
+        let channel =
+            layer.channel_data.list.iter().find(|c| c.name == Text::from(name)).ok_or_else(|| {
+                LutErrorKind::Channels(format!("channel {name} is missing (a LUT has R, G, B)"))
+            })?;
         let values: Vec<f32> = match (&channel.sample_data, spec.precision) {
             (FlatSamples::F16(v), Precision::Half) => v.iter().map(|x| x.to_f32()).collect(),
             (FlatSamples::F32(v), Precision::Float) => v.clone(),
@@ -152,13 +154,21 @@ pub fn decode(bytes: &[u8]) -> Result<Lut, LutErrorKind> {
                     FlatSamples::F32(_) => "float",
                     FlatSamples::U32(_) => "uint",
                 };
-                return Err(key_error("precision", format!("header says {} but channel {name} holds {kind}", p.name())));
+                return Err(key_error(
+                    "precision",
+                    format!("header says {} but channel {name} holds {kind}", p.name()),
+                ));
             }
         };
         planes.push(values);
     }
-    if let Some(extra) = layer.channel_data.list.iter().find(|c| !["R", "G", "B"].iter().any(|n| c.name == Text::from(*n))) {
-        return Err(LutErrorKind::Channels(format!("unexpected channel {} (a LUT has R, G, B only)", extra.name)));
+    if let Some(extra) =
+        layer.channel_data.list.iter().find(|c| !["R", "G", "B"].iter().any(|n| c.name == Text::from(*n)))
+    {
+        return Err(LutErrorKind::Channels(format!(
+            "unexpected channel {} (a LUT has R, G, B only)",
+            extra.name
+        )));
     }
     let mut texels = Vec::with_capacity(w * h);
     for i in 0..w * h {
@@ -192,7 +202,10 @@ pub fn parse_header(text: &str) -> Result<LutSpec, LutErrorKind> {
     }
     let expected: Vec<&str> = header_entries(&LutSpec::soap_default()).iter().map(|(k, _)| *k).collect();
     if let Some(unknown) = map.keys().find(|k| !expected.contains(&k.as_str())) {
-        return Err(key_error(unknown, format!("unknown key (format version {FORMAT_VERSION} has: {})", expected.join(", "))));
+        return Err(key_error(
+            unknown,
+            format!("unknown key (format version {FORMAT_VERSION} has: {})", expected.join(", ")),
+        ));
     }
     let get = |key: &str| map.get(key).map(String::as_str).ok_or_else(|| key_error(key, "missing"));
     let exact = |key: &str, want: &str| -> Result<(), LutErrorKind> {
@@ -225,7 +238,10 @@ pub fn parse_header(text: &str) -> Result<LutSpec, LutErrorKind> {
     exact("format", FORMAT_NAME)?;
     let version: u32 = parse("version", get("version")?, "a whole number")?;
     if version != FORMAT_VERSION {
-        return Err(key_error("version", format!("{version} is not a version this reader knows ({FORMAT_VERSION})")));
+        return Err(key_error(
+            "version",
+            format!("{version} is not a version this reader knows ({FORMAT_VERSION})"),
+        ));
     }
     exact("quantity", QUANTITY)?;
     exact("sample_placement", PLACEMENT)?;
@@ -255,7 +271,10 @@ pub fn parse_header(text: &str) -> Result<LutSpec, LutErrorKind> {
     };
     let step_nm = number("wavelength_step_nm")?;
     if !(step_nm > 0.0 && step_nm <= LAMBDA_MAX_NM - LAMBDA_MIN_NM) {
-        return Err(key_error("wavelength_step_nm", format!("{step_nm} is outside 0..{}", LAMBDA_MAX_NM - LAMBDA_MIN_NM)));
+        return Err(key_error(
+            "wavelength_step_nm",
+            format!("{step_nm} is outside 0..{}", LAMBDA_MAX_NM - LAMBDA_MIN_NM),
+        ));
     }
     Ok(LutSpec {
         width: count("thickness_samples")?,
@@ -264,7 +283,11 @@ pub fn parse_header(text: &str) -> Result<LutSpec, LutErrorKind> {
         thickness_axis: get("thickness_axis")?.parse::<Axis>().map_err(|m| key_error("thickness_axis", m))?,
         cos_range: range("cos_min", "cos_max", 0.0, 1.0)?,
         cos_axis: get("cos_axis")?.parse::<Axis>().map_err(|m| key_error("cos_axis", m))?,
-        stack: FilmStack { eta_outer: index("n_outer")?, eta_film: index("n_film")?, eta_inner: index("n_inner")? },
+        stack: FilmStack {
+            eta_outer: index("n_outer")?,
+            eta_film: index("n_film")?,
+            eta_inner: index("n_inner")?,
+        },
         illuminant: get("illuminant")?.parse::<Illuminant>().map_err(|m| key_error("illuminant", m))?,
         step_nm,
         precision: get("precision")?.parse::<Precision>().map_err(|m| key_error("precision", m))?,

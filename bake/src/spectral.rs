@@ -47,10 +47,8 @@ impl Spectrum {
                 ((0..n).map(|k| LAMBDA_MIN_NM + (k as f64 + 0.5) * bin).collect(), bin)
             }
         };
-        let xyz_weights: Vec<DVec3> = lambdas
-            .iter()
-            .map(|&l| DVec3::from_array(cmf_xyz(l)) * illuminant.spd(l))
-            .collect();
+        let xyz_weights: Vec<DVec3> =
+            lambdas.iter().map(|&l| DVec3::from_array(cmf_xyz(l)) * illuminant.spd(l)).collect();
         // k = 1 / sum(S y_bar): a perfect reflector has Y = 1 (Eq. 10).
         let k = 1.0 / xyz_weights.iter().map(|w| w.y).sum::<f64>();
         let white_xyz = xyz_weights.iter().sum::<DVec3>() * k;

@@ -1,1 +1,2 @@
-pub fn x(){}
+pub mod env;
+pub fn x() {}

@@ -1,0 +1,92 @@
+//! The `thinfilm-bake` command line, run as a user runs it.
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+use thinfilm_bake::lut_file::read_lut;
+use thinfilm_bake::{FilmStack, Illuminant, Spectrum};
+
+fn bake_tool(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_thinfilm-bake"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn numbers(out: &Output) -> Vec<Vec<f64>> {
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| l.split(' ').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn eval_prints_the_direct_sum() {
+    let out = bake_tool(&["eval", "--film-ior", "1.5", "--inner-ior", "1.33"], "0 1\n250 0.5\n1999.5 0.02\n");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let spectrum = Spectrum::reference(Illuminant::D65);
+    for (row, (d, c)) in numbers(&out).iter().zip([(0.0, 1.0), (250.0, 0.5), (1999.5, 0.02)]) {
+        let want = spectrum.film_rgb(&FilmStack::OIL_ON_WATER, d, c).to_array();
+        assert_eq!(row[..], want[..]);
+    }
+}
+
+#[test]
+fn eval_with_a_lut_returns_what_the_renderer_samples() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("lut.exr");
+    let path_str = path.to_str().unwrap();
+    let out = bake_tool(&["--out", path_str, "--size", "64x16", "--points", "1000"], "");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("wrote") && stdout.contains("cos >= 0.02: mean"), "{stdout}");
+    let lut = read_lut(&path).unwrap();
+    let out = bake_tool(&["eval", "--lut", path_str], "12.5 0.25\n1000 0.9\n");
+    for (row, (d, c)) in numbers(&out).iter().zip([(12.5f32, 0.25f32), (1000.0, 0.9)]) {
+        assert_eq!(row[..], lut.sample(d, c).map(f64::from)[..]);
+    }
+}
+
+#[test]
+fn malformed_eval_input_names_the_line() {
+    let out = bake_tool(&["eval"], "10 1\n20 0.5\n30 abc\n");
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("line 3: '30 abc'"), "{stderr}");
+    let out = bake_tool(&["eval"], "10 1.5\n");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("line 1"));
+}
+
+#[test]
+fn max_error_picks_the_smallest_size_that_meets_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("lut.exr");
+    let out = bake_tool(&["--out", path.to_str().unwrap(), "--max-error", "2", "--points", "2000"], "");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let lut = read_lut(&path).unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // Each size tried is reported; the one written is the first that met the goal.
+    let last = stderr.lines().last().unwrap();
+    assert!(last.starts_with(&format!("{}x{}:", lut.spec.width, lut.spec.height)), "{stderr}");
+    assert!((lut.spec.width, lut.spec.height) < (1024, 192), "a loose goal needs a small table: {stderr}");
+}
+
+#[test]
+fn bad_flags_are_explained() {
+    for (args, want) in [
+        (vec!["--film-ior", "-1"], "--film-ior -1: expected a positive refractive index"),
+        (vec!["--size", "10"], "expected WxH"),
+        (vec!["--thickness", "50..10"], "expected 0 <= MIN < MAX"),
+        (vec!["--illuminant", "f2"], "unknown illuminant 'f2'"),
+        (vec!["--step", "0"], "--step 0: expected a wavelength step"),
+    ] {
+        let out = bake_tool(&args, "");
+        assert!(!out.status.success());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(want), "{args:?}: {stderr}");
+    }
+}
