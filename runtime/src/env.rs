@@ -34,7 +34,7 @@ const HALF_HEADROOM: f32 = 32768.0;
 
 /// The built-in sky's sun: 35 degrees up, 30 degrees to the right (+X) of the default view (-Z),
 /// so it lights the bubble from above and to the side and is visible in its reflection.
-pub const SKY_SUN_DIRECTION: Vec3 = Vec3::new(0.409_576, 0.573_576, -0.709_406);
+pub const SKY_SUN_DIRECTION: Vec3 = Vec3::new(0.409_576_02, 0.573_576_4, -0.709_406_5);
 
 const SKY_WIDTH: usize = 1024;
 const SKY_HEIGHT: usize = 512;
@@ -120,7 +120,9 @@ pub struct EnvMap {
 /// One mip level, laid out as the texture upload wants it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnvLevel {
+    /// Texels along u (longitude).
     pub width: usize,
+    /// Texels along v (latitude).
     pub height: usize,
     /// Row-major, row 0 at the zenith (v = 0); values already rounded to half precision; alpha 1.
     pub texels: Vec<[f32; 4]>,
@@ -280,8 +282,8 @@ fn lerp(a: Vec3, b: Vec3, t: f32) -> Vec3 {
 }
 
 /// Area-weighted box filter to WebGPU's next mip size (`max(1, size / 2)`): a 2x2 average for even
-/// sizes, and for odd sizes each coarse texel covers 2.5 fine ones, so no texel is dropped and
-/// the mean is preserved.
+/// sizes; for odd ones each coarse texel covers a fractional span (2.5 texels for 5 -> 2), so no
+/// texel is dropped and the mean is preserved.
 fn downsample(fine: &EnvLevel) -> EnvLevel {
     let width = (fine.width / 2).max(1);
     let height = (fine.height / 2).max(1);
@@ -558,7 +560,7 @@ fn sky_radiance(dir: Vec3) -> Vec3 {
     let sky = gradient + warm_band + glow;
 
     let depth = (-dir.y).max(0.0);
-    let ground = Vec3::new(0.30, 0.29, 0.21).lerp(Vec3::new(0.15, 0.14, 0.10), depth.sqrt());
+    let ground = Vec3::new(0.27, 0.28, 0.19).lerp(Vec3::new(0.13, 0.14, 0.09), depth.sqrt());
 
     // A horizon about a degree wide, so the first mip levels do not alias a hard edge.
     let above = smoothstep(-0.01, 0.01, dir.y);
@@ -653,6 +655,9 @@ mod tests {
                 assert_eq!(map.sample(dir, level), expected, "dir {dir} level {level}");
             }
         }
+        // Other colours come back as the half-float texture holds them.
+        let map = load(&EnvSource::Color([0.3, 0.7, 1.1]), &EnvOptions::default()).unwrap();
+        assert_close(map.sample(Vec3::Y, 0.0), Vec3::new(0.3, 0.7, 1.1), 1e-3);
     }
 
     #[test]
@@ -759,6 +764,10 @@ mod tests {
         assert_eq!((map.levels[0].width, map.levels[0].height), (1024, 512));
         assert_close(mean_radiance(&map), Vec3::new(0.510, 0.546, 0.628), 0.01);
         assert!((max_radiance(&map) - 1010.5).abs() < 0.01 * 1010.5);
+        // Float input: every level must already hold what a half texture would, and no ringing.
+        let mut texels = map.levels.iter().flat_map(|level| &level.texels).flatten();
+        assert!(texels.clone().all(|&c| f16::from_f32(c).to_f32() == c), "rounded to half");
+        assert!(texels.all(|&c| c >= 0.0), "negatives clamped");
     }
 
     #[test]
@@ -920,7 +929,7 @@ mod tests {
         });
         let map = load(&file(&path, Mapping::Angular), &EnvOptions::default()).unwrap();
         assert_eq!((map.levels[0].width, map.levels[0].height), (64, 32));
-        let probe = |dir: Vec3| map.sample(Vec3::from(dir).normalize(), 0.0);
+        let probe = |dir: Vec3| map.sample(dir.normalize(), 0.0);
         assert_eq!(probe(Vec3::new(1.0, 0.3, 0.0)), Vec3::new(0.0, 1.0, 1.0));
         assert_eq!(probe(Vec3::new(-1.0, 0.3, 0.0)), Vec3::new(1.0, 1.0, 0.0));
         assert_eq!(probe(Vec3::new(1.0, -0.3, 0.0)), Vec3::new(0.0, 0.0, 1.0));

@@ -1,2 +1,15 @@
+//! thinfilm's runtime: a headless renderer of soap bubbles as thin spherical films, shaded from
+//! the baked LUT (or the direct spectral sum) and a prefiltered HDR environment, on the GPU through
+//! wgpu or on the CPU as the reference.
+
+pub mod camera;
 pub mod env;
-pub fn x() {}
+pub mod film;
+pub mod frame;
+pub mod gpu;
+pub mod layout;
+pub mod noise;
+pub mod prepare;
+pub mod render;
+pub mod scene;
+pub mod trace;

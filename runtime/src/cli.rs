@@ -1,0 +1,208 @@
+//! Command-line interface of `thinfilm-render`.
+
+use anyhow::{bail, Context, Result};
+use clap::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use thinfilm_render::env::{EnvSource, Mapping};
+use thinfilm_render::film::FilmMethod;
+use thinfilm_render::gpu::Gpu;
+use thinfilm_render::prepare::{Prepared, Settings};
+use thinfilm_render::render::{Backend, Renderer};
+use thinfilm_render::scene::Scene;
+use thinfilm_render::trace::Aov;
+
+#[derive(Parser)]
+#[command(
+    name = "thinfilm-render",
+    version,
+    about = "Render soap bubbles with physically based thin-film interference",
+    long_about = "Renders bubbles as thin spherical soap films: each film crossing reflects the \
+        environment with the film's interference colour (from a baked LUT or the direct spectral \
+        sum) and lets the rest through unbent. Runs headless on any GPU through wgpu, or on the CPU.\n\n\
+        With no options it renders the built-in scene (three bubbles before a procedural sky) to \
+        bubbles.png at 1280x720.",
+    allow_negative_numbers = true
+)]
+struct Args {
+    /// Scene file (TOML, see scenes/example.toml); default: the built-in scene.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Environment: sky (built-in), color:R,G,B (uniform radiance), or an .exr/.hdr image.
+    /// Overrides the scene's.
+    #[arg(long, value_name = "SPEC")]
+    env: Option<String>,
+    /// How an --env image maps to directions: equirect (lat-long) or angular (light probe).
+    #[arg(long, default_value = "equirect")]
+    env_mapping: String,
+    /// Output image: .png (exposed, tone-mapped, sRGB) or .exr (linear half float). With
+    /// --frames, the frame number is added before the extension.
+    #[arg(long, default_value = "bubbles.png")]
+    out: PathBuf,
+    #[arg(long, default_value_t = 1280)]
+    width: u32,
+    #[arg(long, default_value_t = 720)]
+    height: u32,
+    /// Samples per pixel (supersampling).
+    #[arg(long, default_value_t = 4)]
+    samples: u32,
+    /// Exposure in stops, for PNG output.
+    #[arg(long, default_value_t = 0.0)]
+    exposure: f32,
+    /// Scene time in seconds (the film flows and drains with time).
+    #[arg(long, default_value_t = 0.0)]
+    time: f32,
+    /// Render an animation: N frames, or the slice START..END of a sequence (END excluded).
+    #[arg(long, value_parser = parse_frames)]
+    frames: Option<(u32, u32)>,
+    /// Frames per second of the animation.
+    #[arg(long, default_value_t = 24.0)]
+    fps: f32,
+    /// auto (GPU when there is one), gpu, or cpu.
+    #[arg(long, default_value = "auto")]
+    backend: Backend,
+    /// Film colour: lut (the baked table) or spectral (direct spectral sum per pixel, the reference).
+    #[arg(long, default_value = "lut")]
+    film: FilmMethod,
+    /// LUT file for the films it matches; other films get a LUT baked at start-up.
+    #[arg(long)]
+    lut: Option<PathBuf>,
+    /// What to write: beauty, thickness (micrometres) or reflectance (first film's RGB factor).
+    #[arg(long, default_value = "beauty")]
+    aov: Aov,
+}
+
+fn parse_frames(s: &str) -> Result<(u32, u32), String> {
+    let number = |t: &str| t.trim().parse::<u32>().map_err(|_| format!("'{t}' is not a frame number"));
+    let (start, end) = match s.split_once("..") {
+        Some((a, b)) => (number(a)?, number(b)?),
+        None => (0, number(s)?),
+    };
+    if end <= start {
+        return Err(format!("'{s}': expected N > 0 or START..END with START < END"));
+    }
+    Ok((start, end))
+}
+
+/// `out` for frame `i`: `bubbles.png` becomes `bubbles_0007.png`.
+fn frame_path(out: &Path, i: u32) -> PathBuf {
+    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("frame");
+    let ext = out.extension().and_then(|s| s.to_str()).unwrap_or("png");
+    out.with_file_name(format!("{stem}_{i:04}.{ext}"))
+}
+
+pub fn run() -> Result<()> {
+    let args = Args::parse();
+    thinfilm_render::frame::Format::of(&args.out)?;
+    let mut scene = match &args.scene {
+        Some(path) => Scene::load(path)?,
+        None => Scene::builtin(),
+    };
+    if let Some(spec) = &args.env {
+        let mapping: Mapping = args.env_mapping.parse()?;
+        scene.environment.source = match spec.parse::<EnvSource>()? {
+            EnvSource::File { path, .. } => EnvSource::File { path, mapping },
+            other => other,
+        };
+    }
+    refuse_overwriting_inputs(&args, &scene)?;
+    if !(args.fps.is_finite() && args.fps > 0.0) || !args.time.is_finite() || !args.exposure.is_finite() {
+        bail!("--fps must be positive, and --time and --exposure finite");
+    }
+    let settings = Settings {
+        width: args.width,
+        height: args.height,
+        samples: args.samples,
+        film: args.film,
+        aov: args.aov,
+        lut: args.lut.clone(),
+    };
+    let gpu = match args.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => Some(Gpu::new()?),
+        Backend::Auto => match Gpu::new() {
+            Ok(gpu) => Some(gpu),
+            Err(e) => {
+                eprintln!("thinfilm-render: {e}; rendering on the CPU");
+                None
+            }
+        },
+    };
+    let prepared = Prepared::new(&scene, &settings)?;
+    let mut renderer = Renderer::new(gpu.as_ref(), &prepared)?;
+    let device = gpu.as_ref().map_or_else(|| "CPU".to_string(), Gpu::describe);
+    match args.frames {
+        None => {
+            let frame = renderer.render(&prepared, args.time)?;
+            frame.write(&args.out, args.exposure, args.aov)?;
+            println!(
+                "wrote {} ({}x{}, {}, {})",
+                args.out.display(),
+                frame.width,
+                frame.height,
+                args.aov_name(),
+                device
+            );
+        }
+        Some((start, end)) => {
+            let bar = ProgressBar::new((end - start) as u64);
+            bar.set_style(
+                ProgressStyle::with_template("rendering [{bar:40}] {pos}/{len} frames, {eta} left")
+                    .expect("valid template"),
+            );
+            for i in start..end {
+                let frame = renderer.render(&prepared, args.time + i as f32 / args.fps)?;
+                frame.write(&frame_path(&args.out, i), args.exposure, args.aov)?;
+                bar.inc(1);
+            }
+            bar.finish_and_clear();
+            println!(
+                "wrote frames {start}..{end} as {} .. {} ({device})",
+                frame_path(&args.out, start).display(),
+                frame_path(&args.out, end - 1).display()
+            );
+        }
+    }
+    Ok(())
+}
+
+impl Args {
+    fn aov_name(&self) -> &'static str {
+        match self.aov {
+            Aov::Beauty => "beauty",
+            Aov::Thickness => "thickness",
+            Aov::Reflectance => "reflectance",
+        }
+    }
+}
+
+/// An output path that names an input would destroy it: refused before any work.
+fn refuse_overwriting_inputs(args: &Args, scene: &Scene) -> Result<()> {
+    let mut inputs: Vec<&Path> = Vec::new();
+    inputs.extend(args.scene.as_deref());
+    inputs.extend(args.lut.as_deref());
+    if let EnvSource::File { path, .. } = &scene.environment.source {
+        inputs.push(path);
+    }
+    let outputs: Vec<PathBuf> = match args.frames {
+        None => vec![args.out.clone()],
+        Some((start, end)) => vec![frame_path(&args.out, start), frame_path(&args.out, end - 1)],
+    };
+    for out in &outputs {
+        let out_abs = std::path::absolute(out).with_context(|| out.display().to_string())?;
+        for input in &inputs {
+            let same = match (std::fs::canonicalize(input), std::fs::canonicalize(out)) {
+                (Ok(a), Ok(b)) => a == b,
+                _ => std::path::absolute(input).ok().as_ref() == Some(&out_abs),
+            };
+            if same {
+                bail!(
+                    "--out {} is an input of this render ({}); refusing to overwrite it",
+                    out.display(),
+                    input.display()
+                );
+            }
+        }
+    }
+    Ok(())
+}

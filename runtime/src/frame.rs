@@ -1,0 +1,105 @@
+//! A rendered frame and how it leaves the program: PNG (exposed, tone-mapped, sRGB 8-bit) or EXR
+//! (linear, scene-referred half float), always written whole or not at all.
+
+use crate::trace::Aov;
+use std::path::Path;
+use thinfilm_bake::atomic_file::write_atomically;
+
+/// Linear RGB pixels, row 0 at the top, each value as the Rgba16Float target holds it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<[f32; 3]>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error("{}: unsupported output extension (expected .png or .exr)", path.display())]
+    Extension { path: std::path::PathBuf },
+    #[error("{}: cannot write: {source}", path.display())]
+    Io { path: std::path::PathBuf, source: std::io::Error },
+    #[error("{}: cannot encode: {message}", path.display())]
+    Encode { path: std::path::PathBuf, message: String },
+}
+
+/// The kinds of file a frame can be written as, chosen by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Png,
+    Exr,
+}
+
+impl Format {
+    pub fn of(path: &Path) -> Result<Format, OutputError> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("png") => Ok(Format::Png),
+            Some("exr") => Ok(Format::Exr),
+            _ => Err(OutputError::Extension { path: path.into() }),
+        }
+    }
+}
+
+/// ACES filmic tone curve, Narkowicz 2015 fit ("ACES Filmic Tone Mapping Curve"): a highlight
+/// shoulder so that suns and glints roll off instead of clipping.
+pub fn tone_map(x: f32) -> f32 {
+    let x = x.max(0.0);
+    ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
+}
+
+/// The sRGB transfer function (IEC 61966-2-1).
+pub fn srgb_encode(linear: f32) -> f32 {
+    let c = linear.clamp(0.0, 1.0);
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+impl Frame {
+    /// 8-bit sRGB: beauty is exposed by 2^EV and tone mapped; AOVs are data and only encoded.
+    pub fn to_srgb8(&self, exposure_ev: f32, aov: Aov) -> Vec<u8> {
+        let gain = exposure_ev.exp2();
+        let encode = |v: f32| {
+            let linear = if aov == Aov::Beauty { tone_map(v * gain) } else { v };
+            (srgb_encode(linear) * 255.0 + 0.5) as u8
+        };
+        self.pixels.iter().flat_map(|p| p.map(encode)).collect()
+    }
+
+    /// Writes the frame as PNG or EXR (by extension), atomically.
+    pub fn write(&self, path: &Path, exposure_ev: f32, aov: Aov) -> Result<(), OutputError> {
+        let encode_error = |message: String| OutputError::Encode { path: path.into(), message };
+        let mut bytes = Vec::new();
+        match Format::of(path)? {
+            Format::Png => {
+                let rgb = self.to_srgb8(exposure_ev, aov);
+                let image = image::RgbImage::from_raw(self.width, self.height, rgb).expect("frame size");
+                image
+                    .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+                    .map_err(|e| encode_error(e.to_string()))?;
+            }
+            Format::Exr => {
+                use exr::prelude::*;
+                let (w, h) = (self.width as usize, self.height as usize);
+                let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
+                    let [r, g, b] = self.pixels[p.y() * w + p.x()];
+                    (f16::from_f32(r), f16::from_f32(g), f16::from_f32(b))
+                });
+                let layer = Layer::new(
+                    (w, h),
+                    LayerAttributes::named("thinfilm"),
+                    Encoding::SMALL_LOSSLESS,
+                    channels,
+                );
+                Image::from_layer(layer)
+                    .write()
+                    .non_parallel()
+                    .to_buffered(std::io::Cursor::new(&mut bytes))
+                    .map_err(|e| encode_error(e.to_string()))?;
+            }
+        }
+        write_atomically(path, &bytes).map_err(|source| OutputError::Io { path: path.into(), source })
+    }
+}

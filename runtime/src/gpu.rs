@@ -1,0 +1,361 @@
+//! The GPU path: `shaders/*.wgsl` as one compute pass into an Rgba16Float texture, read back.
+//! Setup is linear: adapter, device, resources, pipeline; each frame only updates the uniforms.
+
+use crate::frame::Frame;
+use crate::layout::Params;
+use crate::prepare::Prepared;
+use bytemuck::{Pod, Zeroable};
+use std::sync::mpsc;
+use thinfilm_bake::lut::Precision;
+
+/// The shader, as the runtime loads it: the files are concatenated (WGSL declarations may come
+/// in any order).
+pub const SHADER_SOURCE: &str = concat!(
+    include_str!("../../shaders/trace.wgsl"),
+    include_str!("../../shaders/noise.wgsl"),
+    include_str!("../../shaders/env.wgsl"),
+    include_str!("../../shaders/film_lut.wgsl"),
+    include_str!("../../shaders/film_spectral.wgsl"),
+);
+
+/// Pixels per workgroup side (`@workgroup_size(8, 8)` in trace.wgsl).
+const WORKGROUP: u32 = 8;
+
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error("no GPU adapter found ({0}); use --backend cpu to render on the CPU")]
+    NoAdapter(String),
+    #[error("the GPU adapter refused a device: {0}")]
+    Device(String),
+    #[error("{what} {value} exceeds this adapter's limit of {limit} ({adapter})")]
+    Limit { what: &'static str, value: u64, limit: u64, adapter: String },
+    #[error("GPU error: {0}")]
+    Wgpu(String),
+}
+
+/// An adapter and its device, shared by whatever runs on it.
+pub struct Gpu {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+}
+
+impl Gpu {
+    pub fn new() -> Result<Gpu, GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let info = adapter.get_info();
+        // The adapter's own limits, so large frames fit wherever the hardware allows.
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("thinfilm"),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+        Ok(Gpu { device, queue, info })
+    }
+
+    /// "name (backend, device type)", for logs and benchmark lines.
+    pub fn describe(&self) -> String {
+        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
+    }
+
+    /// Refuses sizes this device cannot hold, before any work is done.
+    pub fn check_limits(&self, prepared: &Prepared) -> Result<(), GpuError> {
+        let limits = self.device.limits();
+        let limit = |what, value: u64, limit: u64| {
+            if value > limit {
+                Err(GpuError::Limit { what, value, limit, adapter: self.describe() })
+            } else {
+                Ok(())
+            }
+        };
+        let max_2d = limits.max_texture_dimension_2d as u64;
+        limit("image width", prepared.view.width as u64, max_2d)?;
+        limit("image height", prepared.view.height as u64, max_2d)?;
+        limit("environment width", prepared.env.levels[0].width as u64, max_2d)?;
+        limit("LUT width", prepared.luts[0].spec.width as u64, max_2d)?;
+        limit(
+            "LUT layers (distinct films)",
+            prepared.luts.len() as u64,
+            limits.max_texture_array_layers as u64,
+        )?;
+        let bubble_bytes = std::mem::size_of_val(prepared.bubbles.as_slice()) as u64;
+        limit("bubble buffer bytes", bubble_bytes, limits.max_storage_buffer_binding_size as u64)
+    }
+}
+
+/// One wavelength sample of the spectral path (WGSL `SpectralSample`).
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct SpectralSampleData {
+    lambda_nm: f32,
+    bin_nm: f32,
+    pad: [f32; 2],
+    rgb_weight: [f32; 4],
+}
+
+/// Everything on the device for one prepared scene; `render` draws a frame at a time.
+pub struct GpuRenderer<'g> {
+    gpu: &'g Gpu,
+    pipeline: wgpu::ComputePipeline,
+    bind_group: wgpu::BindGroup,
+    params: wgpu::Buffer,
+    output: wgpu::Texture,
+    readback: wgpu::Buffer,
+    padded_row_bytes: u32,
+    base: Params,
+}
+
+impl<'g> GpuRenderer<'g> {
+    pub fn new(gpu: &'g Gpu, prepared: &Prepared) -> Result<Self, GpuError> {
+        gpu.check_limits(prepared)?;
+        let device = &gpu.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("trace"),
+            source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("trace"),
+            layout: None,
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let base = prepared.params(0.0);
+        let params = buffer(
+            device,
+            "params",
+            bytemuck::bytes_of(&base),
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        // A storage binding cannot be empty: a scene without bubbles still binds one (unused) entry.
+        let mut bubble_data = prepared.bubbles.clone();
+        if bubble_data.is_empty() {
+            bubble_data.push(Zeroable::zeroed());
+        }
+        let bubbles =
+            buffer(device, "bubbles", bytemuck::cast_slice(&bubble_data), wgpu::BufferUsages::STORAGE);
+        let spectral: Vec<SpectralSampleData> = match &prepared.spectrum {
+            Some(spectrum) => spectrum
+                .samples
+                .iter()
+                .map(|s| SpectralSampleData {
+                    lambda_nm: s.lambda_nm as f32,
+                    bin_nm: s.bin_nm as f32,
+                    pad: [0.0; 2],
+                    rgb_weight: s.rgb_weight.as_vec3().extend(0.0).to_array(),
+                })
+                .collect(),
+            None => vec![Zeroable::zeroed()],
+        };
+        let spectral =
+            buffer(device, "spectral", bytemuck::cast_slice(&spectral), wgpu::BufferUsages::STORAGE);
+        let env = upload_env(gpu, prepared);
+        let env_view = env.create_view(&Default::default());
+        let env_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("env"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        let lut = upload_luts(gpu, prepared);
+        let lut_view = lut.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let (width, height) = (prepared.view.width, prepared.view.height);
+        let output = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("output"),
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba16Float,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let output_view = output.create_view(&Default::default());
+        let padded_row_bytes =
+            (width * 8).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: padded_row_bytes as u64 * height as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("trace"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: bubbles.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&env_view) },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::Sampler(&env_sampler) },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&lut_view) },
+                wgpu::BindGroupEntry { binding: 5, resource: spectral.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::TextureView(&output_view),
+                },
+            ],
+        });
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Wgpu(error.to_string()));
+        }
+        Ok(GpuRenderer { gpu, pipeline, bind_group, params, output, readback, padded_row_bytes, base })
+    }
+
+    /// Renders the frame at `time` seconds and reads it back.
+    pub fn render(&mut self, time: f32) -> Result<Frame, GpuError> {
+        let Gpu { device, queue, .. } = self.gpu;
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&Params { time, ..self.base }));
+        let (width, height) = (self.base.width, self.base.height);
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.dispatch_workgroups(width.div_ceil(WORKGROUP), height.div_ceil(WORKGROUP), 1);
+        }
+        encoder.copy_texture_to_buffer(
+            self.output.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row_bytes),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        );
+        queue.submit([encoder.finish()]);
+        let slice = self.readback.slice(..);
+        let (sender, receiver) = mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |result| {
+            let _ = sender.send(result);
+        });
+        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Wgpu(e.to_string()))?;
+        receiver
+            .recv()
+            .map_err(|e| GpuError::Wgpu(e.to_string()))?
+            .map_err(|e| GpuError::Wgpu(e.to_string()))?;
+        let pixels = {
+            let bytes = slice.get_mapped_range().map_err(|e| GpuError::Wgpu(e.to_string()))?;
+            let mut pixels = Vec::with_capacity((width * height) as usize);
+            for row in bytes.chunks(self.padded_row_bytes as usize) {
+                let halves: &[half::f16] = bytemuck::cast_slice(&row[..width as usize * 8]);
+                pixels.extend(halves.chunks(4).map(|p| [p[0].to_f32(), p[1].to_f32(), p[2].to_f32()]));
+            }
+            pixels
+        };
+        self.readback.unmap();
+        Ok(Frame { width, height, pixels })
+    }
+}
+
+fn buffer(device: &wgpu::Device, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+}
+
+fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
+    let levels = &prepared.env.levels;
+    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("env"),
+        size: wgpu::Extent3d {
+            width: levels[0].width as u32,
+            height: levels[0].height as u32,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: levels.len() as u32,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba16Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    for (mip, level) in levels.iter().enumerate() {
+        let halves: Vec<half::f16> = level.texels.iter().flatten().map(|&v| half::f16::from_f32(v)).collect();
+        gpu.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: mip as u32,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytemuck::cast_slice(&halves),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(level.width as u32 * 8),
+                rows_per_image: Some(level.height as u32),
+            },
+            wgpu::Extent3d {
+                width: level.width as u32,
+                height: level.height as u32,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+    texture
+}
+
+/// All films' LUTs as layers of one texture array, in the file's precision (read with
+/// `textureLoad`, so float LUTs need no filterable format).
+fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
+    let spec = prepared.luts[0].spec;
+    let (format, texel_bytes) = match spec.precision {
+        Precision::Half => (wgpu::TextureFormat::Rgba16Float, 8),
+        Precision::Float => (wgpu::TextureFormat::Rgba32Float, 16),
+    };
+    let size = wgpu::Extent3d {
+        width: spec.width as u32,
+        height: spec.height as u32,
+        depth_or_array_layers: prepared.luts.len() as u32,
+    };
+    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("lut"),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    for (layer, lut) in prepared.luts.iter().enumerate() {
+        let rgba = lut.texels.iter().flat_map(|t| [t[0], t[1], t[2], 0.0]);
+        let bytes: Vec<u8> = match spec.precision {
+            Precision::Half => {
+                bytemuck::cast_slice(&rgba.map(half::f16::from_f32).collect::<Vec<_>>()).to_vec()
+            }
+            Precision::Float => bytemuck::cast_slice(&rgba.collect::<Vec<f32>>()).to_vec(),
+        };
+        gpu.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: layer as u32 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            &bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(spec.width as u32 * texel_bytes),
+                rows_per_image: Some(spec.height as u32),
+            },
+            wgpu::Extent3d { depth_or_array_layers: 1, ..size },
+        );
+    }
+    texture
+}

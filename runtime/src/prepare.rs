@@ -1,0 +1,195 @@
+//! From a scene and the render settings to what a backend draws: the camera, the bubbles as the
+//! shader reads them, the prefiltered environment, and one LUT per distinct film (loaded, taken
+//! from the built-in soap LUT, or baked in process). Both backends draw from the same `Prepared`.
+
+use crate::camera::View;
+use crate::env::{self, EnvError, EnvMap, EnvOptions};
+use crate::film::{FilmMethod, FilmShading};
+use crate::layout::{BubbleData, Params};
+use crate::scene::Scene;
+use crate::trace::Aov;
+use std::path::PathBuf;
+use thinfilm_bake::lut::{Lut, LutSpec};
+use thinfilm_bake::lut_file::{self, LutError};
+use thinfilm_bake::{bake, FilmStack, Illuminant, Spectrum};
+
+/// The soap-film LUT committed in `luts/`, built into the binary so that no file is needed.
+const BUILTIN_LUT: &[u8] = include_bytes!("../../luts/soap.exr");
+
+/// What the command line decides about a render, beyond the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub film: FilmMethod,
+    pub aov: Aov,
+    pub lut: Option<PathBuf>,
+}
+
+/// Most samples per pixel: beyond this supersampling stops paying (and a frame takes minutes).
+pub const MAX_SAMPLES: u32 = 1024;
+/// Most bubbles a scene may hold: each ray tests every bubble, so beyond this a frame takes hours.
+pub const MAX_BUBBLES: usize = 4096;
+
+#[derive(Debug, thiserror::Error)]
+pub enum PrepareError {
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    #[error(transparent)]
+    Lut(#[from] LutError),
+    #[error("{0}")]
+    Settings(String),
+}
+
+pub struct Prepared {
+    pub view: View,
+    pub samples: u32,
+    pub aov: Aov,
+    pub film: FilmMethod,
+    pub bubbles: Vec<BubbleData>,
+    pub env: EnvMap,
+    /// One per film layer, all of one spec.
+    pub luts: Vec<Lut>,
+    /// The film stack of each layer.
+    pub stacks: Vec<FilmStack>,
+    /// The 1 nm sum, for the spectral film method only.
+    pub spectrum: Option<Spectrum>,
+}
+
+impl Prepared {
+    pub fn new(scene: &Scene, settings: &Settings) -> Result<Prepared, PrepareError> {
+        let bad = |m: String| Err(PrepareError::Settings(m));
+        if settings.width == 0 || settings.height == 0 {
+            return bad(format!("image size {}x{}: expected at least 1x1", settings.width, settings.height));
+        }
+        if !(1..=MAX_SAMPLES).contains(&settings.samples) {
+            return bad(format!("--samples {}: expected 1..={MAX_SAMPLES}", settings.samples));
+        }
+        if scene.bubbles.len() > MAX_BUBBLES {
+            return bad(format!("{} bubbles: at most {MAX_BUBBLES} per scene", scene.bubbles.len()));
+        }
+        let mut stacks: Vec<FilmStack> = Vec::new();
+        let bubbles = scene
+            .bubbles
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let stack = FilmStack { eta_outer: 1.0, eta_film: b.film_ior, eta_inner: 1.0 };
+                let layer = stacks.iter().position(|s| *s == stack).unwrap_or_else(|| {
+                    stacks.push(stack);
+                    stacks.len() - 1
+                });
+                BubbleData {
+                    center: b.center.to_array(),
+                    radius: b.radius,
+                    thickness_min_nm: b.thickness_min_nm,
+                    thickness_max_nm: b.thickness_max_nm,
+                    noise_scale: b.noise_scale,
+                    noise_octaves: b.noise_octaves,
+                    noise_speed: b.noise_speed,
+                    drainage: b.drainage,
+                    // Far apart in the noise domain, so that bubbles do not share a pattern.
+                    seed: 17.0 + 31.7 * i as f32,
+                    film_layer: layer as u32,
+                    film_ior: b.film_ior as f32,
+                    _pad: [0.0; 3],
+                }
+            })
+            .collect::<Vec<_>>();
+        let e = &scene.environment;
+        let env = env::load(&e.source, &EnvOptions { rotation_deg: e.rotation_deg, intensity: e.intensity })?;
+        let (luts, spectrum) = match settings.film {
+            FilmMethod::Lut => (film_luts(scene, &stacks, settings.lut.as_ref())?, None),
+            // The shader still binds a LUT texture; a 2x2 placeholder costs nothing to make.
+            FilmMethod::Spectral => {
+                let spec = LutSpec { width: 2, height: 2, ..LutSpec::soap_default() };
+                (vec![Lut { spec, texels: vec![[0.0; 3]; 4] }], Some(Spectrum::reference(Illuminant::D65)))
+            }
+        };
+        Ok(Prepared {
+            view: View::new(&scene.camera, settings.width, settings.height),
+            samples: settings.samples,
+            aov: settings.aov,
+            film: settings.film,
+            bubbles,
+            env,
+            luts,
+            stacks,
+            spectrum,
+        })
+    }
+
+    /// The shader's uniforms at `time` seconds.
+    pub fn params(&self, time: f32) -> Params {
+        let v = &self.view;
+        let spec = &self.luts[0].spec;
+        Params {
+            origin: v.origin.to_array(),
+            tan_half_fov_y: v.tan_half_fov_y,
+            forward: v.forward.to_array(),
+            aspect: v.aspect(),
+            right: v.right.to_array(),
+            pixel_angle: v.pixel_angle(),
+            up: v.up.to_array(),
+            time,
+            width: v.width,
+            height: v.height,
+            samples: self.samples,
+            aov: self.aov.code(),
+            bubble_count: self.bubbles.len() as u32,
+            env_max_level: (self.env.levels.len() - 1) as f32,
+            env_scale: self.env.scale,
+            env_texel_angle: self.env.texel_angle(),
+            env_rotation: self.env.rotation_cos_sin.to_array(),
+            film_method: self.film.code(),
+            spectral_count: self.spectrum.as_ref().map_or(0, |s| s.samples.len() as u32),
+            lut_size: [spec.width as u32, spec.height as u32],
+            lut_axes: [spec.thickness_axis.code(), spec.cos_axis.code()],
+            lut_thickness_nm: [spec.thickness_nm.0 as f32, spec.thickness_nm.1 as f32],
+            lut_cos: [spec.cos_range.0 as f32, spec.cos_range.1 as f32],
+        }
+    }
+
+    /// The CPU path's film shading, matching the shader's.
+    pub fn film_shading(&self) -> FilmShading<'_> {
+        match &self.spectrum {
+            Some(spectrum) => {
+                FilmShading::Spectral { stacks: self.stacks.clone(), spectrum: spectrum.clone() }
+            }
+            None => FilmShading::Lut(&self.luts),
+        }
+    }
+}
+
+/// One LUT per film stack, all of one spec: the given LUT or the built-in one where its film
+/// matches and its range covers the scene's films; otherwise baked now with the same layout.
+fn film_luts(scene: &Scene, stacks: &[FilmStack], lut: Option<&PathBuf>) -> Result<Vec<Lut>, PrepareError> {
+    let on_hand = match lut {
+        Some(path) => lut_file::read_lut(path)?,
+        None => lut_file::decode(BUILTIN_LUT).expect("the built-in LUT is checked by its tests"),
+    };
+    let needed_max = scene.bubbles.iter().map(|b| b.thickness_max_nm as f64).fold(0.0, f64::max);
+    let mut spec = on_hand.spec;
+    if needed_max > spec.thickness_nm.1 {
+        spec.thickness_nm = (0.0, needed_max);
+    }
+    Ok(stacks
+        .iter()
+        .map(|&stack| {
+            let wanted = LutSpec { stack, ..spec };
+            if on_hand.spec == wanted {
+                on_hand.clone()
+            } else {
+                eprintln!("thinfilm-render: baking a LUT for {wanted}");
+                bake::bake(&wanted, &|_| {})
+            }
+        })
+        .collect::<Vec<_>>())
+    .map(|mut luts: Vec<Lut>| {
+        if luts.is_empty() {
+            luts.push(on_hand);
+        }
+        luts
+    })
+}

@@ -1,0 +1,80 @@
+//! Choosing a backend and drawing frames with it.
+
+use crate::frame::Frame;
+use crate::gpu::{Gpu, GpuError, GpuRenderer};
+use crate::prepare::Prepared;
+use crate::trace::Tracer;
+use rayon::prelude::*;
+
+/// What `--backend` selects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// The GPU where an adapter exists, else the CPU.
+    Auto,
+    Gpu,
+    Cpu,
+}
+
+impl std::str::FromStr for Backend {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Backend::Auto),
+            "gpu" => Ok(Backend::Gpu),
+            "cpu" => Ok(Backend::Cpu),
+            _ => Err(format!("unknown backend '{s}' (expected auto, gpu or cpu)")),
+        }
+    }
+}
+
+/// The CPU path: every pixel traced in f32 (rayon over rows), stored at the GPU target's half
+/// precision so that both backends hand out identical kinds of frame.
+pub fn render_cpu(prepared: &Prepared, time: f32) -> Frame {
+    let film = prepared.film_shading();
+    let tracer = Tracer {
+        view: prepared.view,
+        samples: prepared.samples,
+        aov: prepared.aov,
+        time,
+        bubbles: &prepared.bubbles,
+        env: &prepared.env,
+        film: &film,
+    };
+    let (width, height) = (prepared.view.width, prepared.view.height);
+    let pixels = (0..height)
+        .into_par_iter()
+        .flat_map_iter(|y| {
+            let tracer = &tracer;
+            (0..width).map(move |x| {
+                let v = tracer.pixel(x, y).clamp(glam::Vec3::splat(-HALF_MAX), glam::Vec3::splat(HALF_MAX));
+                v.to_array().map(|c| half::f16::from_f32(c).to_f32())
+            })
+        })
+        .collect();
+    Frame { width, height, pixels }
+}
+
+/// Largest finite half float: the ceiling of the Rgba16Float target (the shader clamps to it too).
+const HALF_MAX: f32 = 65504.0;
+
+/// Draws frames on whichever backend was chosen.
+pub enum Renderer<'g> {
+    Gpu(GpuRenderer<'g>),
+    Cpu,
+}
+
+impl<'g> Renderer<'g> {
+    pub fn new(gpu: Option<&'g Gpu>, prepared: &Prepared) -> Result<Self, GpuError> {
+        match gpu {
+            Some(gpu) => Ok(Renderer::Gpu(GpuRenderer::new(gpu, prepared)?)),
+            None => Ok(Renderer::Cpu),
+        }
+    }
+
+    pub fn render(&mut self, prepared: &Prepared, time: f32) -> Result<Frame, GpuError> {
+        match self {
+            Renderer::Gpu(gpu) => gpu.render(time),
+            Renderer::Cpu => Ok(render_cpu(prepared, time)),
+        }
+    }
+}

@@ -1,0 +1,179 @@
+//! The CPU path: the same rays, shell crossings and environment lookups as `shaders/trace.wgsl`,
+//! function for function, in f32. A bubble is a thin spherical shell: at every film crossing it
+//! reflects R times the radiance from the mirror direction and passes (1 - R) straight on.
+
+use crate::camera::{sample_offset, View};
+use crate::env::EnvMap;
+use crate::film::FilmShading;
+use crate::layout::BubbleData;
+use crate::noise::{thickness_nm, NoiseFilm};
+use glam::Vec3;
+
+/// What a pixel holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aov {
+    /// Scene-referred linear radiance.
+    Beauty,
+    /// Film thickness at the first crossing, in micrometres (0 where no bubble).
+    Thickness,
+    /// RGB reflectance factor of the first film crossed (0 where no bubble).
+    Reflectance,
+}
+
+impl Aov {
+    pub fn code(self) -> u32 {
+        match self {
+            Aov::Beauty => 0,
+            Aov::Thickness => 1,
+            Aov::Reflectance => 2,
+        }
+    }
+}
+
+impl std::str::FromStr for Aov {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "beauty" => Ok(Aov::Beauty),
+            "thickness" => Ok(Aov::Thickness),
+            "reflectance" => Ok(Aov::Reflectance),
+            _ => Err(format!("unknown AOV '{s}' (expected beauty, thickness or reflectance)")),
+        }
+    }
+}
+
+/// Film crossings followed along one ray, front to back; beyond this a ray goes on unshaded
+/// (it would take 16 bubbles in a row).
+pub const MAX_CROSSINGS: u32 = 32;
+
+/// A ray meeting a bubble's film.
+#[derive(Clone, Copy, Debug)]
+pub struct Crossing {
+    pub t: f32,
+    pub bubble: u32,
+}
+
+/// The nearest film crossing beyond `t_min`; twin of `next_crossing`.
+pub fn next_crossing(bubbles: &[BubbleData], origin: Vec3, dir: Vec3, t_min: f32) -> Option<Crossing> {
+    let mut best: Option<Crossing> = None;
+    for (i, b) in bubbles.iter().enumerate() {
+        let oc = origin - Vec3::from_array(b.center);
+        let half_b = oc.dot(dir);
+        let c = oc.dot(oc) - b.radius * b.radius;
+        let disc = half_b * half_b - c;
+        if disc < 0.0 {
+            continue;
+        }
+        let root = disc.sqrt();
+        let t0 = -half_b - root;
+        let t1 = -half_b + root;
+        let t = if t0 > t_min { t0 } else { t1 };
+        if t > t_min && best.is_none_or(|h| t < h.t) {
+            best = Some(Crossing { t, bubble: i as u32 });
+        }
+    }
+    best
+}
+
+/// Everything the tracer reads, for one frame.
+pub struct Tracer<'a> {
+    pub view: View,
+    pub samples: u32,
+    pub aov: Aov,
+    pub time: f32,
+    pub bubbles: &'a [BubbleData],
+    pub env: &'a EnvMap,
+    pub film: &'a FilmShading<'a>,
+}
+
+/// A film crossing, shaded.
+struct Shaded {
+    point: Vec3,
+    reflected: Vec3,
+    thickness_nm: f32,
+    reflectance: Vec3,
+    /// The reflected cone's half-width grows by this over a curved film (ray-cone widening).
+    spread_gain: f32,
+}
+
+impl Tracer<'_> {
+    /// Environment radiance for a cone of angular width `spread`; twin of `env_lookup`.
+    fn env(&self, dir: Vec3, spread: f32) -> Vec3 {
+        let level = (spread.max(1e-8) / self.env.texel_angle()).log2();
+        self.env.sample(dir, level)
+    }
+
+    /// Twin of `shade_crossing`.
+    fn shade(&self, origin: Vec3, dir: Vec3, hit: Crossing, footprint: f32) -> Shaded {
+        let b = &self.bubbles[hit.bubble as usize];
+        let point = origin + dir * hit.t;
+        let normal = (point - Vec3::from_array(b.center)) / b.radius;
+        let cos_theta = dir.dot(normal).abs().min(1.0);
+        let film = NoiseFilm {
+            thickness_min_nm: b.thickness_min_nm,
+            thickness_max_nm: b.thickness_max_nm,
+            scale: b.noise_scale,
+            octaves: b.noise_octaves,
+            speed: b.noise_speed,
+            drainage: b.drainage,
+            seed: b.seed,
+        };
+        let d_nm = thickness_nm(normal, &film, self.time);
+        let reflectance = self.film.reflectance(b.film_layer, d_nm, cos_theta);
+        let reflected = dir - normal * (2.0 * dir.dot(normal));
+        Shaded { point, reflected, thickness_nm: d_nm, reflectance, spread_gain: 2.0 * footprint / b.radius }
+    }
+
+    /// Radiance along a reflected ray: its crossings reflect the environment only (one bounce);
+    /// twin of `trace_reflected`.
+    fn trace_reflected(&self, origin: Vec3, dir: Vec3, spread: f32, t_start: f32) -> Vec3 {
+        let mut radiance = Vec3::ZERO;
+        let mut throughput = Vec3::ONE;
+        let mut t_min = t_start;
+        for _ in 0..MAX_CROSSINGS {
+            let Some(hit) = next_crossing(self.bubbles, origin, dir, t_min) else { break };
+            let s = self.shade(origin, dir, hit, spread * hit.t);
+            radiance += throughput * s.reflectance * self.env(s.reflected, spread + s.spread_gain);
+            throughput *= Vec3::ONE - s.reflectance;
+            t_min = hit.t;
+        }
+        radiance + throughput * self.env(dir, spread)
+    }
+
+    /// Beauty radiance, and the first crossing's thickness and reflectance; twin of `trace_primary`.
+    fn trace_primary(&self, dir: Vec3) -> (Vec3, f32, Vec3) {
+        let origin = self.view.origin;
+        let spread = self.view.pixel_angle();
+        let mut radiance = Vec3::ZERO;
+        let mut throughput = Vec3::ONE;
+        let mut first: Option<(f32, Vec3)> = None;
+        let mut t_min = 0.0;
+        for _ in 0..MAX_CROSSINGS {
+            let Some(hit) = next_crossing(self.bubbles, origin, dir, t_min) else { break };
+            let s = self.shade(origin, dir, hit, spread * hit.t);
+            first.get_or_insert((s.thickness_nm, s.reflectance));
+            let self_offset = 1e-4 * self.bubbles[hit.bubble as usize].radius;
+            let incoming = self.trace_reflected(s.point, s.reflected, spread + s.spread_gain, self_offset);
+            radiance += throughput * s.reflectance * incoming;
+            throughput *= Vec3::ONE - s.reflectance;
+            t_min = hit.t;
+        }
+        radiance += throughput * self.env(dir, spread);
+        let (d_nm, reflectance) = first.unwrap_or((0.0, Vec3::ZERO));
+        (radiance, d_nm, reflectance)
+    }
+
+    /// The pixel's value: the mean over its samples of the selected AOV; twin of `main`.
+    pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
+        let mut sum = Vec3::ZERO;
+        for s in 0..self.samples {
+            let (radiance, d_nm, reflectance) = self.trace_primary(self.view.ray(x, y, sample_offset(s)));
+            sum += match self.aov {
+                Aov::Beauty => radiance,
+                Aov::Thickness => Vec3::splat(d_nm / 1000.0),
+                Aov::Reflectance => reflectance,
+            };
+        }
+        sum / self.samples as f32
+    }
+}

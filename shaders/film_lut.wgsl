@@ -1,0 +1,35 @@
+// Film colour from the baked LUT. Twin of `Lut::sample` in bake/src/lut.rs: an explicit bilinear
+// filter of four texel loads in f32, so the CPU can return exactly what this returns (a filtering
+// sampler's sub-texel precision is left to the hardware). See bake/MODEL.md, "The lookup table".
+
+// u in [0, 1] of x on an axis mapping (0 linear, 1 sqrt); twin of `Axis::u_f32`.
+fn lut_axis_u(x: f32, axis: u32, range: vec2<f32>) -> f32 {
+    var v = vec3<f32>(x, range.x, range.y);
+    if axis == 1u {
+        v = sqrt(max(v, vec3<f32>(0.0)));
+    }
+    return clamp((v.x - v.y) / (v.z - v.y), 0.0, 1.0);
+}
+
+// Lower texel and weight of u over n end-point samples; twin of `texel_and_weight`.
+fn lut_texel_and_weight(u: f32, n: u32) -> vec2<f32> {
+    let x = u * f32(n - 1u);
+    let i = min(floor(x), f32(n - 2u));
+    return vec2<f32>(i, x - i);
+}
+
+fn lut_sample(layer: u32, d_nm: f32, cos_theta: f32) -> vec3<f32> {
+    let u = lut_axis_u(d_nm, params.lut_axes.x, params.lut_thickness_nm);
+    let v = lut_axis_u(cos_theta, params.lut_axes.y, params.lut_cos);
+    let tx = lut_texel_and_weight(u, params.lut_size.x);
+    let ty = lut_texel_and_weight(v, params.lut_size.y);
+    let x0 = u32(tx.x);
+    let y0 = u32(ty.x);
+    let t00 = textureLoad(lut_texture, vec2<u32>(x0, y0), layer, 0).rgb;
+    let t10 = textureLoad(lut_texture, vec2<u32>(x0 + 1u, y0), layer, 0).rgb;
+    let t01 = textureLoad(lut_texture, vec2<u32>(x0, y0 + 1u), layer, 0).rgb;
+    let t11 = textureLoad(lut_texture, vec2<u32>(x0 + 1u, y0 + 1u), layer, 0).rgb;
+    let bottom = t00 + (t10 - t00) * tx.y;
+    let top = t01 + (t11 - t01) * tx.y;
+    return bottom + (top - bottom) * ty.y;
+}

@@ -1,0 +1,115 @@
+// Film colour from the direct spectral sum, in f32: bake/MODEL.md Eq. 1-11 for a film with the
+// same medium on both sides (a bubble: r23 = -r12, so q = r12^2 and B are real). The f64 twin is
+// `Spectrum::film_rgb` in bake/src/spectral.rs; the test `gpu::spectral_shader_matches_the_f64_core`
+// bounds their difference.
+
+struct SpectralSample {
+    lambda_nm: f32,
+    bin_nm: f32,
+    pad: vec2<f32>,
+    rgb_weight: vec4<f32>,
+}
+
+const FILM_PI: f32 = 3.14159265358979;
+// Largest error accepted from the Taylor form of the bin average (MODEL.md Eq. 8).
+const FILM_TAYLOR_TOLERANCE: f32 = 1e-7;
+
+// Eq. 6 for real r12 and r23 = -r12.
+struct AiryReal {
+    a0: f32,
+    b: f32,
+    q: f32,
+    taylor_max_w4: f32,
+}
+
+fn film_airy(r12: f32) -> AiryReal {
+    let q = r12 * r12;
+    let t = -r12 * (1.0 - q);
+    let one_minus_q_sq = (1.0 - q) * (1.0 + q);
+    let a0 = q + t * t / one_minus_q_sq;
+    let b = t * r12 + q * t * t / one_minus_q_sq;
+    let eulerian = 1.0 + q * (11.0 + q * (11.0 + q));
+    let one_minus_q = 1.0 - q;
+    let error_per_w4 = abs(b) * eulerian / (960.0 * one_minus_q * one_minus_q * one_minus_q * one_minus_q * one_minus_q);
+    return AiryReal(a0, b, q, FILM_TAYLOR_TOLERANCE / max(error_per_w4, 1e-30));
+}
+
+fn film_cmul(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
+}
+
+// Eq. 8: the mean of R over the bin's phase interval [delta - w/2, delta + w/2].
+fn film_bin_average(airy: AiryReal, delta: f32, width: f32) -> f32 {
+    if airy.b == 0.0 {
+        return airy.a0;
+    }
+    let z = vec2<f32>(cos(delta), sin(delta));
+    let qz = airy.q * z;
+    let w2 = width * width;
+    if w2 * w2 <= airy.taylor_max_w4 {
+        let den = vec2<f32>(1.0 - qz.x, -qz.y);
+        let inv = vec2<f32>(den.x, -den.y) / dot(den, den);
+        let r = airy.b * film_cmul(z, inv);
+        let r_second = film_cmul(film_cmul(r, vec2<f32>(1.0 + qz.x, qz.y)), film_cmul(inv, inv));
+        return airy.a0 + 2.0 * (r.x - r_second.x * (w2 / 24.0));
+    }
+    // With B and q real only the angle term of the logarithms survives.
+    let half_turn = vec2<f32>(cos(0.5 * width), sin(0.5 * width));
+    let za = film_cmul(z, vec2<f32>(half_turn.x, -half_turn.y));
+    let zb = film_cmul(z, half_turn);
+    let u_a = vec2<f32>(1.0, 0.0) - airy.q * za;
+    let u_b = vec2<f32>(1.0, 0.0) - airy.q * zb;
+    let ratio = film_cmul(u_b, vec2<f32>(u_a.x, -u_a.y));
+    return airy.a0 - 2.0 * (airy.b / airy.q) * atan2(ratio.y, ratio.x) / width;
+}
+
+fn film_spectral(d_nm: f32, cos_theta: f32, eta: f32) -> vec3<f32> {
+    if d_nm <= 0.0 {
+        return vec3<f32>(0.0); // no film, and no interface between equal media (Eq. 9)
+    }
+    if cos_theta <= 0.0 {
+        return vec3<f32>(1.0);
+    }
+    let c1 = cos_theta;
+    let cos2_sq = 1.0 - (1.0 - c1 * c1) / (eta * eta);
+    var rgb = vec3<f32>(0.0);
+    if cos2_sq >= 0.0 {
+        let c2 = sqrt(cos2_sq);
+        let s = film_airy((c1 - eta * c2) / (c1 + eta * c2));
+        let p = film_airy((eta * c1 - c2) / (eta * c1 + c2));
+        let phase = 4.0 * FILM_PI * eta * c2 * d_nm;
+        for (var k = 0u; k < params.spectral_count; k++) {
+            let sample = spectral_samples[k];
+            let hi = 1.0 / (sample.lambda_nm - 0.5 * sample.bin_nm);
+            let lo = 1.0 / (sample.lambda_nm + 0.5 * sample.bin_nm);
+            let delta = phase * 0.5 * (hi + lo);
+            let width = phase * (hi - lo);
+            let r = 0.5 * (film_bin_average(s, delta, width) + film_bin_average(p, delta, width));
+            rgb += sample.rgb_weight.xyz * r;
+        }
+        return rgb;
+    }
+    // Evanescent film (eta < 1 beyond its critical angle): cos(theta_2) = i kappa, unit-modulus
+    // r12, and r = r12 (1 - z) / (1 - r12^2 z) with real z = e^{-4 pi eta kappa d / lambda}.
+    let kappa = sqrt(-cos2_sq);
+    let r12 = array<vec2<f32>, 2>(
+        film_cdiv(vec2<f32>(c1, -eta * kappa), vec2<f32>(c1, eta * kappa)),
+        film_cdiv(vec2<f32>(eta * c1, -kappa), vec2<f32>(eta * c1, kappa)),
+    );
+    for (var k = 0u; k < params.spectral_count; k++) {
+        let sample = spectral_samples[k];
+        let z = exp(-4.0 * FILM_PI * eta * kappa * d_nm / sample.lambda_nm);
+        var r = 0.0;
+        for (var pol = 0u; pol < 2u; pol++) {
+            let num = r12[pol] * (1.0 - z);
+            let den = vec2<f32>(1.0, 0.0) - z * film_cmul(r12[pol], r12[pol]);
+            r += 0.5 * dot(num, num) / dot(den, den);
+        }
+        rgb += sample.rgb_weight.xyz * r;
+    }
+    return rgb;
+}
+
+fn film_cdiv(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    return film_cmul(a, vec2<f32>(b.x, -b.y)) / dot(b, b);
+}
