@@ -3,3 +3,4 @@
 mod lut_accuracy;
 mod lut_files;
 mod physics;
+mod render;

@@ -53,3 +53,48 @@ pub struct Params {
     pub lut_thickness_nm: [f32; 2],
     pub lut_cos: [f32; 2],
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+    use wgpu::naga;
+
+    /// (size, member offsets by name) of a struct in the shader, as naga lays it out.
+    fn shader_layout(name: &str) -> (u32, Vec<(String, u32)>) {
+        let module = naga::front::wgsl::parse_str(crate::gpu::SHADER_SOURCE).expect("the shader parses");
+        let (_, ty) =
+            module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).expect("struct exists");
+        match &ty.inner {
+            naga::TypeInner::Struct { members, span } => {
+                (*span, members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect())
+            }
+            _ => panic!("{name} is not a struct"),
+        }
+    }
+
+    macro_rules! offsets {
+        ($t:ty: $($field:ident),*) => { vec![$((stringify!($field).to_string(), offset_of!($t, $field) as u32)),*] };
+    }
+
+    #[test]
+    fn params_match_the_shader() {
+        let (size, members) = shader_layout("Params");
+        assert_eq!(size as usize, size_of::<Params>());
+        let rust = offsets!(Params: origin, tan_half_fov_y, forward, aspect, right, pixel_angle, up, time, width,
+            height, samples, aov, bubble_count, env_max_level, env_scale, env_texel_angle, env_rotation,
+            film_method, spectral_count, lut_size, lut_axes, lut_thickness_nm, lut_cos);
+        assert_eq!(members, rust);
+    }
+
+    #[test]
+    fn bubbles_match_the_shader() {
+        let (size, members) = shader_layout("Bubble");
+        assert_eq!(size as usize, size_of::<BubbleData>());
+        let mut rust = offsets!(BubbleData: center, radius, thickness_min_nm, thickness_max_nm, noise_scale,
+            noise_octaves, noise_speed, drainage, seed, film_layer, film_ior);
+        let pad = offset_of!(BubbleData, _pad) as u32;
+        rust.extend((0..3).map(|i| (format!("pad{i}"), pad + 4 * i)));
+        assert_eq!(members, rust);
+    }
+}

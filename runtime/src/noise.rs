@@ -5,7 +5,7 @@ use glam::{IVec3, UVec3, Vec3};
 
 /// PCG3D hash (Jarzynski & Olano, "Hash Functions for GPU Rendering", JCGT 2020).
 fn pcg3d(seed: UVec3) -> UVec3 {
-    let mut v = seed * 1664525 + UVec3::splat(1013904223);
+    let mut v = seed.wrapping_mul(UVec3::splat(1664525)).wrapping_add(UVec3::splat(1013904223));
     v.x = v.x.wrapping_add(v.y.wrapping_mul(v.z));
     v.y = v.y.wrapping_add(v.z.wrapping_mul(v.x));
     v.z = v.z.wrapping_add(v.x.wrapping_mul(v.y));

@@ -277,3 +277,81 @@ fn finite_vec(field: &str, v: Vec3) -> Result<(), (String, String)> {
         Err((field.into(), format!("{v}: expected finite coordinates")))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn example_text() -> String {
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/example.toml")).unwrap()
+    }
+
+    #[test]
+    fn the_example_file_is_the_builtin_scene() {
+        let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/example.toml"));
+        assert_eq!(Scene::load(path).unwrap(), Scene::builtin());
+    }
+
+    fn error(text: &str) -> String {
+        Scene::parse(text, Path::new("scene.toml")).expect_err("must be refused").to_string()
+    }
+
+    #[test]
+    fn bad_scenes_name_the_file_the_field_and_the_reason() {
+        let base = example_text();
+        let cases = [
+            (
+                base.replace("radius = 0.6", "radius = 0.0"),
+                "bubble[1].radius: 0: expected a finite value > 0",
+            ),
+            (base.replace("radius = 0.6", "radius = -2.0"), "bubble[1].radius: -2"),
+            (base.replace("center = [1.75, -0.55, 0.8]", "center = [nan, 0.0, 0.0]"), "bubble[1].center"),
+            (
+                base.replace("center = [1.75, -0.55, 0.8]", "center = [inf, 0.0, 0.0]"),
+                "expected finite coordinates",
+            ),
+            (
+                base.replace("thickness_min_nm = 60.0", "thickness_min_nm = 600.0"),
+                "bubble[1].thickness_max_nm: 500: expected at least thickness_min_nm = 600",
+            ),
+            (
+                base.replace("film_ior = 1.33 ", "film_ior = 0.0 "),
+                "bubble[0].film_ior: 0: expected a finite value > 0",
+            ),
+            (
+                base.replace("noise_octaves = 5", "noise_octaves = 40"),
+                "bubble[0].noise_octaves: 40: expected 1..=8",
+            ),
+            (base.replace("fov_y_deg = 40.0", "fov_y_deg = 190.0"), "camera.fov_y_deg"),
+            (
+                base.replace("look_at = [0.0, 0.1, 0.0]", "look_at = [0.0, 0.3, 6.0]"),
+                "camera.look_at: equals camera.position",
+            ),
+            (base.replace("drainage = 0.6", "drainage = 0.6\nwobble = 3"), "unknown field `wobble`"),
+            (base.replace("mapping = \"equirect\"", "mapping = \"cube\""), "environment.mapping"),
+        ];
+        for (text, want) in cases {
+            let message = error(&text);
+            assert!(message.starts_with("scene.toml: "), "{message}");
+            assert!(message.contains(want), "expected '{want}' in: {message}");
+        }
+    }
+
+    #[test]
+    fn syntax_errors_give_line_and_column() {
+        let message = error("[camera]\nposition = [0, 0, 5\n");
+        assert!(message.contains("line 2, column"), "{message}");
+        let message = error("[camera]\nposition = \"here\"\nlook_at = [0,0,0]\nfov_y_deg = 40\n");
+        assert!(message.contains("line 2"), "{message}");
+    }
+
+    #[test]
+    fn relative_environment_paths_follow_the_scene_file() {
+        let text = example_text().replace("source = \"sky\"", "source = \"maps/city.exr\"");
+        let scene = Scene::parse(&text, Path::new("/data/scenes/a.toml")).unwrap();
+        assert_eq!(
+            scene.environment.source,
+            EnvSource::File { path: PathBuf::from("/data/scenes/maps/city.exr"), mapping: Mapping::Equirect }
+        );
+    }
+}

@@ -1,0 +1,187 @@
+//! The renderer end to end: GPU against CPU, against the spectral reference, and against the
+//! physical facts a thin shell must obey.
+
+use glam::{DVec3, Vec3};
+use thinfilm_bake::{Illuminant, Spectrum};
+use thinfilm_render::env::EnvSource;
+use thinfilm_render::film::FilmMethod;
+use thinfilm_render::frame::{srgb_encode, tone_map, Frame};
+use thinfilm_render::scene::{Bubble, Camera, Scene};
+use thinfilm_render::trace::Aov;
+use thinfilm_tests::{render_gpu, render_on_cpu, settings};
+
+fn bubble(center: Vec3, radius: f32) -> Bubble {
+    Bubble { center, radius, ..Scene::builtin().bubbles[0] }
+}
+
+fn with_env(mut scene: Scene, source: EnvSource) -> Scene {
+    scene.environment.source = source;
+    scene
+}
+
+/// Display value (tone-mapped, sRGB-encoded, 0..1) of a linear pixel.
+fn display(p: [f32; 3]) -> [f32; 3] {
+    p.map(|c| srgb_encode(tone_map(c)))
+}
+
+#[test]
+fn gpu_and_cpu_agree_from_the_lut() {
+    let scene = Scene::builtin();
+    let s = settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty);
+    let (gpu, cpu) = (render_gpu(&scene, &s, 1.5), render_on_cpu(&scene, &s, 1.5));
+    // The two paths run the same f32 code, but not the same instructions: the shader compiler may
+    // fuse multiply-adds and has its own atan2/acos/exp/log2, the hardware sampler filters the
+    // environment with fixed-point weights, and the conversion into the Rgba16Float target may round
+    // toward zero where the CPU rounds to nearest. Measured on llvmpipe, the last dominates: about
+    // half the pixels, background included, differ by one half-float step, which is about 0.075/255
+    // of display value at mid-grey. So the mean difference must stay under 0.1/255. A sample that
+    // grazes a silhouette can land on either side and move its pixel by up to 1/samples of the edge
+    // contrast: at most 0.1% of pixels may differ by more than one 8-bit step.
+    let diffs: Vec<f32> = gpu
+        .pixels
+        .iter()
+        .zip(&cpu.pixels)
+        .map(|(a, b)| display(*a).iter().zip(display(*b)).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max))
+        .collect();
+    let mean = diffs.iter().sum::<f32>() / diffs.len() as f32;
+    let over = diffs.iter().filter(|&&d| d > 1.0 / 255.0).count();
+    eprintln!(
+        "GPU vs CPU (LUT): mean display difference {:.4}/255, {over} of {} pixels over 1/255",
+        mean * 255.0,
+        diffs.len()
+    );
+    assert!(mean < 0.1 / 255.0, "mean display difference {} / 255", mean * 255.0);
+    assert!(over as f32 <= 0.001 * diffs.len() as f32, "{over} pixels differ by more than one 8-bit step");
+}
+
+#[test]
+fn gpu_lut_matches_the_cpu_spectral_reference() {
+    let scene = Scene::builtin();
+    let gpu = render_gpu(&scene, &settings(320, 180, 1, FilmMethod::Lut, Aov::Reflectance), 0.0);
+    let cpu = render_on_cpu(&scene, &settings(320, 180, 1, FilmMethod::Spectral, Aov::Reflectance), 0.0);
+    let spectrum = Spectrum::reference(Illuminant::D65);
+    let to_d = |p: [f32; 3]| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+    let mut errors: Vec<f64> = gpu
+        .pixels
+        .iter()
+        .zip(&cpu.pixels)
+        .filter(|(_, c)| **c != [0.0; 3])
+        .map(|(g, c)| spectrum.delta_e(to_d(*g), to_d(*c)))
+        .collect();
+    assert!(errors.len() > 5000, "the bubbles cover {} pixels", errors.len());
+    errors.sort_by(f64::total_cmp);
+    let p99 = errors[errors.len() * 99 / 100];
+    let max = *errors.last().unwrap();
+    eprintln!(
+        "GPU LUT vs CPU spectral, reflectance AOV over {} pixels: dE2000 p99 {p99:.3}, max {max:.3}",
+        errors.len()
+    );
+    assert!(p99 <= 0.5 && max <= 2.0, "dE2000 p99 {p99:.3}, max {max:.3}");
+}
+
+#[test]
+fn bubbles_vanish_in_a_uniform_environment() {
+    let mut scene = with_env(Scene::builtin(), EnvSource::Color([0.5, 0.5, 0.5]));
+    scene.bubbles.push(bubble(Vec3::new(-0.8, 0.0, 0.5), 0.9)); // overlapping the big one
+    scene.bubbles.push(bubble(Vec3::new(0.0, 0.2, -3.0), 1.5)); // behind it
+    let s = settings(160, 90, 2, FilmMethod::Lut, Aov::Beauty);
+    for frame in [render_gpu(&scene, &s, 0.0), render_on_cpu(&scene, &s, 0.0)] {
+        for p in &frame.pixels {
+            for c in p {
+                assert!((c - 0.5).abs() <= 0.5e-3, "{p:?}");
+            }
+        }
+    }
+}
+
+/// An equirect environment, red above the horizon and blue below.
+fn red_over_blue(dir: &std::path::Path) -> EnvSource {
+    let path = dir.join("red_over_blue.hdr");
+    let image = image::Rgb32FImage::from_fn(64, 32, |_, y| {
+        image::Rgb(if y < 16 { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] })
+    });
+    image::DynamicImage::ImageRgb32F(image).save(&path).unwrap();
+    EnvSource::File { path, mapping: thinfilm_render::env::Mapping::Equirect }
+}
+
+#[test]
+fn a_bubble_does_not_invert_what_is_behind_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Scene {
+        camera: Camera {
+            position: Vec3::new(0.0, 0.0, 5.0),
+            look_at: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_deg: 30.0,
+        },
+        bubbles: vec![bubble(Vec3::ZERO, 1.0)],
+        ..with_env(Scene::builtin(), red_over_blue(dir.path()))
+    };
+    let s = settings(101, 101, 1, FilmMethod::Lut, Aov::Beauty);
+    for frame in [render_gpu(&scene, &s, 0.0), render_on_cpu(&scene, &s, 0.0)] {
+        let at = |x: u32, y: u32| frame.pixels[(y * frame.width + x) as usize];
+        // Inside the bubble's disc, above and below its centre (a glass ball would swap these).
+        let (above, below) = (at(50, 35), at(50, 65));
+        assert!(above[0] > 0.8 && above[2] < 0.2, "above the centre: {above:?}");
+        assert!(below[2] > 0.8 && below[0] < 0.2, "below the centre: {below:?}");
+    }
+}
+
+#[test]
+fn the_camera_can_be_inside_a_bubble() {
+    let scene = Scene {
+        camera: Camera {
+            position: Vec3::new(0.1, 0.0, 0.0),
+            look_at: Vec3::new(0.1, 0.0, -1.0),
+            up: Vec3::Y,
+            fov_y_deg: 60.0,
+        },
+        bubbles: vec![bubble(Vec3::ZERO, 2.0)],
+        ..Scene::builtin()
+    };
+    let s = settings(64, 36, 1, FilmMethod::Lut, Aov::Thickness);
+    let thickness = render_gpu(&scene, &s, 0.0);
+    assert!(thickness.pixels.iter().all(|p| p[0] > 0.0), "every ray from inside crosses the film");
+    // The noise runs in f32 on both sides; its instructions differ, the field does not.
+    let cpu = render_on_cpu(&scene, &s, 0.0);
+    let worst =
+        thickness.pixels.iter().zip(&cpu.pixels).map(|(a, b)| (a[0] - b[0]).abs() / b[0]).fold(0.0, f32::max);
+    assert!(worst < 1e-3, "thickness differs by {worst} (relative)");
+    let beauty = settings(64, 36, 1, FilmMethod::Lut, Aov::Beauty);
+    let frame = render_gpu(&scene, &beauty, 0.0);
+    assert!(frame.pixels.iter().flatten().all(|c| c.is_finite() && *c >= 0.0));
+}
+
+#[test]
+fn bubbles_behind_and_overlapping_others_are_seen_through_them() {
+    let front = bubble(Vec3::new(0.0, 0.0, 0.0), 1.0);
+    let base = Scene {
+        camera: Camera {
+            position: Vec3::new(0.0, 0.0, 6.0),
+            look_at: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_deg: 30.0,
+        },
+        bubbles: vec![front],
+        ..Scene::builtin()
+    };
+    let s = settings(96, 96, 1, FilmMethod::Lut, Aov::Beauty);
+    let alone = render_gpu(&base, &s, 0.0);
+    for other in [bubble(Vec3::new(0.0, 0.0, -3.0), 1.2), bubble(Vec3::new(0.5, 0.0, -0.5), 0.8)] {
+        let scene = Scene { bubbles: vec![front, other], ..base.clone() };
+        let both = render_gpu(&scene, &s, 0.0);
+        let centre = |f: &Frame| f.pixels[(48 * 96 + 52) as usize];
+        assert_ne!(centre(&both), centre(&alone), "the second bubble shows through the first");
+        let thickness = settings(96, 96, 1, FilmMethod::Lut, Aov::Thickness);
+        // The first film crossed at the centre is still the front bubble's.
+        assert_eq!(centre(&render_gpu(&scene, &thickness, 0.0)), centre(&render_gpu(&base, &thickness, 0.0)));
+    }
+}
+
+#[test]
+fn rendering_is_deterministic() {
+    let scene = Scene::builtin();
+    let s = settings(128, 72, 2, FilmMethod::Lut, Aov::Beauty);
+    assert!(render_gpu(&scene, &s, 2.0) == render_gpu(&scene, &s, 2.0), "GPU frames differ");
+    assert!(render_on_cpu(&scene, &s, 2.0) == render_on_cpu(&scene, &s, 2.0), "CPU frames differ");
+}
