@@ -71,7 +71,8 @@ fn film_spectral(d_nm: f32, cos_theta: f32, eta: f32) -> vec3<f32> {
         return vec3<f32>(1.0);
     }
     let c1 = cos_theta;
-    let cos2_sq = 1.0 - (1.0 - c1 * c1) / (eta * eta);
+    // (eta^2 - sin^2) / eta^2 written so that f32 keeps c1^2 beside 1 at grazing incidence.
+    let cos2_sq = (eta * eta - 1.0 + c1 * c1) / (eta * eta);
     var rgb = vec3<f32>(0.0);
     if cos2_sq >= 0.0 {
         let c2 = sqrt(cos2_sq);

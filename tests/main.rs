@@ -4,3 +4,4 @@ mod lut_accuracy;
 mod lut_files;
 mod physics;
 mod render;
+mod shader_twins;

@@ -154,8 +154,12 @@ pub struct AirySeries {
     a0: f64,
     b: Complex64,
     q: Complex64,
-    /// Widest bin (as W^4) for which the Taylor form of `bin_average` is within TAYLOR_TOLERANCE.
+    /// Widest bins (as W^2 and W^4) for which the point value and the Taylor form of
+    /// `bin_average` are within TAYLOR_TOLERANCE of the bin average.
+    point_max_w2: f64,
     taylor_max_w4: f64,
+    /// i B / q, the factor of the logarithms in the closed-form bin average.
+    i_b_over_q: Complex64,
 }
 
 impl AirySeries {
@@ -172,7 +176,16 @@ impl AirySeries {
         // summed over m (Eulerian numbers) that is |B| W^4 P(|q|) / (960 (1 - |q|)^5).
         let eulerian = 1.0 + q_abs * (11.0 + q_abs * (11.0 + q_abs));
         let taylor_error_per_w4 = b.norm() * eulerian / (960.0 * (1.0 - q_abs).powi(5));
-        AirySeries { a0, b, q, taylor_max_w4: TAYLOR_TOLERANCE / taylor_error_per_w4 }
+        // The point value drops (m W)^2 / 24 of harmonic m: |B| W^2 (1 + |q|) / (12 (1 - |q|)^3).
+        let point_error_per_w2 = b.norm() * (1.0 + q_abs) / (12.0 * (1.0 - q_abs).powi(3));
+        AirySeries {
+            a0,
+            b,
+            q,
+            point_max_w2: TAYLOR_TOLERANCE / point_error_per_w2,
+            taylor_max_w4: TAYLOR_TOLERANCE / taylor_error_per_w4,
+            i_b_over_q: if q == Complex64::ZERO { Complex64::ZERO } else { Complex64::i() * b / q },
+        }
     }
 
     /// The incoherent limit: R12 + (1 - R12)^2 R23 / (1 - R12 R23), the mean of R over a period.
@@ -181,22 +194,28 @@ impl AirySeries {
     }
 
     /// Coherent reflectance at a single phase.
+    #[inline(always)]
     pub fn at(&self, z: Complex64) -> f64 {
-        let den = Complex64::new(1.0, 0.0) - self.q * z;
-        self.a0 + 2.0 * (self.b * z / den).re
+        // Re[num / den] with one division.
+        let num = self.b * z;
+        let den = Complex64::ONE - self.q * z;
+        self.a0 + 2.0 * (num.re * den.re + num.im * den.im) / den.norm_sqr()
     }
 
     /// The mean of R(delta) over the bin's phase interval (Eq. 8). Where the interval is narrow
-    /// against the fringes (whose sharpness grows with |q|), the second-order Taylor form
-    /// R + W^2 R'' / 24 is within TAYLOR_TOLERANCE and needs no logarithm; elsewhere the
-    /// closed-form integral A0 + 2 Re[B (i / q) (ln(1 - q z_b) - ln(1 - q z_a))] / W is used.
-    #[inline]
+    /// against the fringes (whose sharpness grows with |q|), the point value R or the second-order
+    /// Taylor form R + W^2 R'' / 24 is within TAYLOR_TOLERANCE and needs no logarithm; elsewhere
+    /// the closed-form integral A0 + 2 Re[B (i / q) (ln(1 - q z_b) - ln(1 - q z_a))] / W is used.
+    #[inline(always)]
     pub fn bin_average(&self, bin: &PhaseBin) -> f64 {
         let one = Complex64::ONE;
         let w2 = bin.width * bin.width;
-        if w2 * w2 <= self.taylor_max_w4 {
+        if w2 <= self.point_max_w2 {
+            self.at(bin.z)
+        } else if w2 * w2 <= self.taylor_max_w4 {
             let qz = self.q * bin.z;
-            let inv = (one - qz).inv();
+            let den = one - qz;
+            let inv = den.conj() * den.norm_sqr().recip();
             let r = self.b * bin.z * inv;
             // d^2/d delta^2 of z / (1 - q z) is -z (1 + q z) / (1 - q z)^3.
             let r_second = r * (one + qz) * inv * inv;
@@ -205,7 +224,7 @@ impl AirySeries {
             // Re[(i B / q) (ln u_b - ln u_a)] with u = 1 - q z at the two ends: one logarithm of
             // |u_b|^2 / |u_a|^2 and one angle of u_b conj(u_a). Both u have a positive real part
             // (|q| < 1), so the angle difference needs no unwrapping.
-            let k = Complex64::i() * self.b / self.q;
+            let k = self.i_b_over_q;
             let u_a = one - self.q * bin.z * bin.half_turn.conj();
             let u_b = one - self.q * bin.z * bin.half_turn;
             let ratio = u_b * u_a.conj();

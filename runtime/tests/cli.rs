@@ -1,0 +1,90 @@
+//! The `thinfilm-render` command line, run as a user runs it (on the software adapter in CI).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn render(dir: &Path, args: &[&str], envs: &[(&str, &str)]) -> Output {
+    let runtime = dir.join("xdg");
+    std::fs::create_dir_all(&runtime).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_thinfilm-render"))
+        .current_dir(dir)
+        .args(args)
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .envs(envs.iter().copied())
+        .output()
+        .unwrap()
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+#[test]
+fn with_no_arguments_it_renders_the_builtin_scene_to_bubbles_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = render(dir.path(), &[], &[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("wrote bubbles.png (1280x720"), "{}", text(&out.stdout));
+    let image = image::open(dir.path().join("bubbles.png")).unwrap();
+    assert_eq!((image.width(), image.height()), (1280, 720));
+}
+
+#[test]
+fn without_an_adapter_gpu_fails_and_names_the_cpu_backend_while_auto_falls_back() {
+    let dir = tempfile::tempdir().unwrap();
+    // No Metal adapter exists on Linux: an instance limited to it finds nothing.
+    let none = [("WGPU_BACKEND", "metal")];
+    let args = ["--width", "64", "--height", "36", "--out", "a.png"];
+    let out = render(dir.path(), &[&args[..], &["--backend", "gpu"]].concat(), &none);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("use --backend cpu"), "{}", text(&out.stderr));
+    assert!(!dir.path().join("a.png").exists());
+    let out = render(dir.path(), &args, &none);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("rendering on the CPU"), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("CPU)"));
+}
+
+#[test]
+fn bad_input_is_refused_before_any_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("scene.toml");
+    let example =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/example.toml")).unwrap();
+    std::fs::write(&scene, example.replace("radius = 0.6", "radius = -1.0")).unwrap();
+    let out = render(dir.path(), &["--scene", "scene.toml", "--out", "x.png"], &[]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("scene.toml: bubble[1].radius: -1"), "{}", text(&out.stderr));
+    std::fs::write(&scene, &example).unwrap();
+    let out = render(dir.path(), &["--scene", "scene.toml", "--out", "scene.toml"], &[]);
+    assert!(text(&out.stderr).contains("unsupported output extension"), "{}", text(&out.stderr));
+    let out = render(dir.path(), &["--env", "sky.exr", "--out", "sky.exr"], &[]);
+    assert!(text(&out.stderr).contains("is an input of this render"), "{}", text(&out.stderr));
+    let out = render(dir.path(), &["--out", "missing-dir/x.png", "--width", "32", "--height", "18"], &[]);
+    assert!(
+        !out.status.success() && text(&out.stderr).contains("missing-dir/x.png"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = render(dir.path(), &["--samples", "0"], &[]);
+    assert!(text(&out.stderr).contains("--samples 0: expected 1..="), "{}", text(&out.stderr));
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 2, "only the scene and the runtime dir remain: {names:?}");
+}
+
+#[test]
+fn an_animation_slice_renders_the_same_frames_as_the_whole_sequence() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = ["--width", "48", "--height", "27", "--samples", "1", "--fps", "4"];
+    let out = render(dir.path(), &[&base[..], &["--frames", "3", "--out", "all.exr"]].concat(), &[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = render(dir.path(), &[&base[..], &["--frames", "2..3", "--out", "slice.exr"]].concat(), &[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    for i in 0..3 {
+        assert!(dir.path().join(format!("all_{i:04}.exr")).exists());
+    }
+    assert!(!dir.path().join("slice_0001.exr").exists());
+    let all = std::fs::read(dir.path().join("all_0002.exr")).unwrap();
+    assert!(all == std::fs::read(dir.path().join("slice_0002.exr")).unwrap(), "frame 2 differs");
+    assert!(all != std::fs::read(dir.path().join("all_0001.exr")).unwrap(), "frames move with time");
+}

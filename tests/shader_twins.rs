@@ -1,0 +1,172 @@
+//! WGSL functions run on the GPU (a compute pass over a list of inputs) against their Rust twins:
+//! the thickness noise, and the f32 spectral film against the f64 core, on ordinary and adversarial
+//! inputs.
+
+use glam::Vec3;
+use thinfilm_bake::{FilmStack, Illuminant, Spectrum};
+use thinfilm_render::gpu::SHADER_SOURCE;
+use thinfilm_render::noise::{self, NoiseFilm};
+use thinfilm_tests::gpu;
+use wgpu::util::DeviceExt;
+
+/// Evaluates `expression` (WGSL, over `input: vec4<f32>`, giving a vec4<f32>) for every input.
+/// With `spectral`, the shader's params and wavelength samples are bound as the renderer binds them.
+fn run_wgsl(expression: &str, inputs: &[[f32; 4]], spectral: Option<&Spectrum>) -> Vec<[f32; 4]> {
+    let gpu = gpu();
+    let device = &gpu.device;
+    let source = format!(
+        "{SHADER_SOURCE}
+@group(0) @binding(10) var<storage, read> test_inputs: array<vec4<f32>>;
+@group(0) @binding(11) var<storage, read_write> test_outputs: array<vec4<f32>>;
+@compute @workgroup_size(64)
+fn test_main(@builtin(global_invocation_id) id: vec3<u32>) {{
+    if id.x >= arrayLength(&test_inputs) {{ return; }}
+    let input = test_inputs[id.x];
+    test_outputs[id.x] = {expression};
+}}"
+    );
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("test"),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("test"),
+        layout: None,
+        module: &module,
+        entry_point: Some("test_main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let storage = |contents: &[u8], usage| {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: None, contents, usage })
+    };
+    let input = storage(bytemuck::cast_slice(inputs), wgpu::BufferUsages::STORAGE);
+    let size = std::mem::size_of_val(inputs) as u64;
+    let output = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut entries = vec![
+        wgpu::BindGroupEntry { binding: 10, resource: input.as_entire_binding() },
+        wgpu::BindGroupEntry { binding: 11, resource: output.as_entire_binding() },
+    ];
+    let (params, samples);
+    if let Some(spectrum) = spectral {
+        let mut p: thinfilm_render::layout::Params = bytemuck::Zeroable::zeroed();
+        p.spectral_count = spectrum.samples.len() as u32;
+        params = storage(bytemuck::bytes_of(&p), wgpu::BufferUsages::UNIFORM);
+        let data: Vec<[f32; 8]> = spectrum
+            .samples
+            .iter()
+            .map(|s| {
+                let w = s.rgb_weight.as_vec3();
+                [s.lambda_nm as f32, s.bin_nm as f32, 0.0, 0.0, w.x, w.y, w.z, 0.0]
+            })
+            .collect();
+        samples = storage(bytemuck::cast_slice(&data), wgpu::BufferUsages::STORAGE);
+        entries.push(wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() });
+        entries.push(wgpu::BindGroupEntry { binding: 5, resource: samples.as_entire_binding() });
+    }
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &entries,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        pass.dispatch_workgroups((inputs.len() as u32).div_ceil(64), 1, 1);
+    }
+    encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, size);
+    gpu.queue.submit([encoder.finish()]);
+    readback.slice(..).map_async(wgpu::MapMode::Read, |r| r.unwrap());
+    device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+    let values = bytemuck::cast_slice(&readback.slice(..).get_mapped_range().unwrap()).to_vec();
+    values
+}
+
+/// A deterministic spread of values (a Weyl sequence), so inputs need no random generator.
+fn spread(i: usize, k: f64) -> f32 {
+    ((i as f64 * k).fract()) as f32
+}
+
+#[test]
+fn noise_matches_the_cpu_twin() {
+    let film = NoiseFilm {
+        thickness_min_nm: 20.0,
+        thickness_max_nm: 1200.0,
+        scale: 1.7,
+        octaves: 5,
+        speed: 0.3,
+        drainage: 0.4,
+        seed: 48.7,
+    };
+    let mut inputs = Vec::new();
+    for i in 0..4096 {
+        let (a, b) =
+            (spread(i, 0.618_033_988_7) * std::f32::consts::TAU, spread(i, 0.414_213_562_4) * 2.0 - 1.0);
+        let r = (1.0 - b * b).sqrt();
+        inputs.push([r * a.cos(), b, r * a.sin(), spread(i, 0.732_050_807_5) * 100.0]);
+    }
+    // Adversarial: lattice points, the poles, far away in time (large noise coordinates).
+    for p in [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]] {
+        for t in [0.0, 1e3, 1e5] {
+            inputs.push([p[0], p[1], p[2], t]);
+        }
+    }
+    let expression = "vec4<f32>(noise_thickness_nm(input.xyz, NoiseFilm(20.0, 1200.0, 1.7, 5u, 0.3, 0.4, 48.7), input.w), \
+        noise_gradient_3d(input.xyz * 5.0 + input.w), 0.0, 0.0)";
+    let gpu_values = run_wgsl(expression, &inputs, None);
+    let mut worst = (0.0f32, 0.0f32);
+    for (input, got) in inputs.iter().zip(&gpu_values) {
+        let p = Vec3::new(input[0], input[1], input[2]);
+        let d = noise::thickness_nm(p, &film, input[3]);
+        let n = noise::gradient_3d(p * 5.0 + input[3]);
+        worst = (worst.0.max((got[0] - d).abs()), worst.1.max((got[1] - n).abs()));
+    }
+    eprintln!("noise: worst |GPU - CPU| thickness {} nm, gradient noise {}", worst.0, worst.1);
+    // f32 twins with different exp and fused multiply-adds: well under a nanometre of film.
+    assert!(worst.0 < 0.05 && worst.1 < 1e-4, "thickness differs by {} nm, noise by {}", worst.0, worst.1);
+}
+
+#[test]
+fn spectral_shader_matches_the_f64_core() {
+    let spectrum = Spectrum::reference(Illuminant::D65);
+    let mut inputs = Vec::new();
+    for i in 0..512 {
+        inputs.push([spread(i, 0.618_033_988_7) * 2000.0, spread(i, 0.414_213_562_4), 1.33, 0.0]);
+    }
+    // Adversarial: grazing and normal incidence, vanishing and huge films, extreme indices
+    // (including a film below the outer index, with total internal reflection).
+    for d in [0.0, 1e-3, 0.5, 10.0, 1e4, 1e6] {
+        for c in [0.0, 1e-6, 1e-3, 0.02, 0.5, 0.999_999, 1.0] {
+            for eta in [0.7, 1.0, 1.33, 3.0] {
+                inputs.push([d, c, eta, 0.0]);
+            }
+        }
+    }
+    let got = run_wgsl("vec4<f32>(film_spectral(input.x, input.y, input.z), 0.0)", &inputs, Some(&spectrum));
+    let mut worst = 0.0f64;
+    for (input, rgb) in inputs.iter().zip(&got) {
+        let stack = FilmStack { eta_outer: 1.0, eta_film: input[2] as f64, eta_inner: 1.0 };
+        let want = spectrum.film_rgb(&stack, input[0] as f64, input[1] as f64);
+        for c in 0..3 {
+            assert!(rgb[c].is_finite(), "{input:?} gave {rgb:?}");
+            worst = worst.max((rgb[c] as f64 - want[c]).abs());
+        }
+    }
+    eprintln!("spectral film: worst |f32 GPU - f64 core| {worst:e} over {} inputs", inputs.len());
+    // f32 sums 471 terms with |weights| < 0.02 and phases up to 1e5 rad, whose f32 rounding moves
+    // a fringe by ~1e-3 rad at d = 10^4 nm: a few 1e-4 of reflectance at worst (dE2000 ~ 0.1).
+    assert!(worst < 5e-4, "worst difference {worst:e}");
+}
