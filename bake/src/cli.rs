@@ -35,6 +35,19 @@ enum Command {
     /// Read lines "d_nm cos_theta" on standard input, print "r g b" (linear Rec.709) for each.
     #[command(allow_negative_numbers = true)]
     Eval(EvalArgs),
+    /// Bake every size from 128x32 to 2048x512, half and float, and print the table of file size
+    /// against error (mean / p99 / max dE2000) as markdown.
+    Sizes(SizesArgs),
+}
+
+#[derive(Args)]
+struct SizesArgs {
+    /// Random points for each error measurement (plus the domain edges).
+    #[arg(long, default_value_t = 100_000)]
+    points: usize,
+    /// Seed of the error measurement's points.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 /// The film and the spectral sum.
@@ -146,6 +159,7 @@ pub fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Eval(args)) => eval(&args),
+        Some(Command::Sizes(args)) => sizes(&args),
         None => bake_command(&cli.bake),
     }
 }
@@ -260,6 +274,35 @@ fn eval(args: &EvalArgs) -> Result<()> {
             None => spectrum.film_rgb(&stack, d_nm, cos_theta).to_array(),
         };
         writeln!(out, "{} {} {}", rgb[0], rgb[1], rgb[2])?;
+    }
+    Ok(())
+}
+
+fn sizes(args: &SizesArgs) -> Result<()> {
+    let dir = tempfile::tempdir().context("creating a temporary directory")?;
+    let reference = Spectrum::reference(Illuminant::D65);
+    println!("| size | precision | file | bake | cos >= 0.02: mean | p99 | max | cos < 0.02: max |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for &(width, height) in &SIZE_LADDER {
+        for precision in [Precision::Half, Precision::Float] {
+            let spec = LutSpec { width, height, precision, ..LutSpec::soap_default() };
+            let started = Instant::now();
+            let lut = bake::bake(&spec, &|_| {});
+            let baked_in = started.elapsed().as_secs_f64();
+            let path = dir.path().join("lut.exr");
+            lut_file::write_lut(&path, &lut)?;
+            let bytes = std::fs::metadata(&path)?.len();
+            let e = accuracy::measure(&lut, &reference, &accuracy::test_points(&spec, args.points, args.seed));
+            println!(
+                "| {width}x{height} | {} | {:.0} KiB | {baked_in:.2} s | {:.4} | {:.4} | {:.4} | {:.4} |",
+                precision.name(),
+                bytes as f64 / 1024.0,
+                e.main.mean,
+                e.main.p99,
+                e.main.max,
+                e.grazing.max
+            );
+        }
     }
     Ok(())
 }

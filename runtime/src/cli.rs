@@ -39,8 +39,10 @@ struct Args {
     /// --frames, the frame number is added before the extension.
     #[arg(long, default_value = "bubbles.png")]
     out: PathBuf,
+    /// Image width in pixels.
     #[arg(long, default_value_t = 1280)]
     width: u32,
+    /// Image height in pixels.
     #[arg(long, default_value_t = 720)]
     height: u32,
     /// Samples per pixel (supersampling).
