@@ -292,7 +292,8 @@ fn sizes(args: &SizesArgs) -> Result<()> {
             let path = dir.path().join("lut.exr");
             lut_file::write_lut(&path, &lut)?;
             let bytes = std::fs::metadata(&path)?.len();
-            let e = accuracy::measure(&lut, &reference, &accuracy::test_points(&spec, args.points, args.seed));
+            let e =
+                accuracy::measure(&lut, &reference, &accuracy::test_points(&spec, args.points, args.seed));
             println!(
                 "| {width}x{height} | {} | {:.0} KiB | {baked_in:.2} s | {:.4} | {:.4} | {:.4} | {:.4} |",
                 precision.name(),

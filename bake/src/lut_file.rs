@@ -141,10 +141,9 @@ pub fn decode(bytes: &[u8]) -> Result<Lut, LutErrorKind> {
     }
     let mut planes = Vec::new();
     for name in ["R", "G", "B"] {
-        let channel =
-            layer.channel_data.list.iter().find(|c| c.name == Text::from(name)).ok_or_else(|| {
-                LutErrorKind::Channels(format!("channel {name} is missing (a LUT has R, G, B)"))
-            })?;
+        let channel = layer.channel_data.list.iter().find(|c| c.name == *name).ok_or_else(|| {
+            LutErrorKind::Channels(format!("channel {name} is missing (a LUT has R, G, B)"))
+        })?;
         let values: Vec<f32> = match (&channel.sample_data, spec.precision) {
             (FlatSamples::F16(v), Precision::Half) => v.iter().map(|x| x.to_f32()).collect(),
             (FlatSamples::F32(v), Precision::Float) => v.clone(),
@@ -163,20 +162,19 @@ pub fn decode(bytes: &[u8]) -> Result<Lut, LutErrorKind> {
         planes.push(values);
     }
     if let Some(extra) =
-        layer.channel_data.list.iter().find(|c| !["R", "G", "B"].iter().any(|n| c.name == Text::from(*n)))
+        layer.channel_data.list.iter().find(|c| !["R", "G", "B"].iter().any(|n| c.name == **n))
     {
         return Err(LutErrorKind::Channels(format!(
             "unexpected channel {} (a LUT has R, G, B only)",
             extra.name
         )));
     }
-    let mut texels = Vec::with_capacity(w * h);
-    for i in 0..w * h {
-        let t = [planes[0][i], planes[1][i], planes[2][i]];
+    let texels: Vec<[f32; 3]> =
+        planes[0].iter().zip(&planes[1]).zip(&planes[2]).map(|((&r, &g), &b)| [r, g, b]).collect();
+    for (i, t) in texels.iter().enumerate() {
         if let Some(c) = (0..3).find(|&c| !t[c].is_finite()) {
             return Err(LutErrorKind::Texel { x: i % w, y: i / w, channel: ['R', 'G', 'B'][c], value: t[c] });
         }
-        texels.push(t);
     }
     Ok(Lut { spec, texels })
 }

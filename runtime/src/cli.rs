@@ -108,8 +108,13 @@ pub fn run() -> Result<()> {
         };
     }
     refuse_overwriting_inputs(&args, &scene)?;
-    if !(args.fps.is_finite() && args.fps > 0.0) || !args.time.is_finite() || !args.exposure.is_finite() {
-        bail!("--fps must be positive, and --time and --exposure finite");
+    if !(args.fps.is_finite() && args.fps > 0.0) {
+        bail!("--fps {}: expected a positive number of frames per second", args.fps);
+    }
+    for (flag, value) in [("--time", args.time), ("--exposure", args.exposure)] {
+        if !value.is_finite() {
+            bail!("{flag} {value}: expected a finite number");
+        }
     }
     let settings = Settings {
         width: args.width,

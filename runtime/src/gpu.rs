@@ -85,7 +85,7 @@ impl Gpu {
             limits.max_texture_array_layers as u64,
         )?;
         let bubble_bytes = std::mem::size_of_val(prepared.bubbles.as_slice()) as u64;
-        limit("bubble buffer bytes", bubble_bytes, limits.max_storage_buffer_binding_size as u64)
+        limit("bubble buffer bytes", bubble_bytes, limits.max_storage_buffer_binding_size)
     }
 }
 

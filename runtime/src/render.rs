@@ -59,14 +59,14 @@ const HALF_MAX: f32 = 65504.0;
 
 /// Draws frames on whichever backend was chosen.
 pub enum Renderer<'g> {
-    Gpu(GpuRenderer<'g>),
+    Gpu(Box<GpuRenderer<'g>>),
     Cpu,
 }
 
 impl<'g> Renderer<'g> {
     pub fn new(gpu: Option<&'g Gpu>, prepared: &Prepared) -> Result<Self, GpuError> {
         match gpu {
-            Some(gpu) => Ok(Renderer::Gpu(GpuRenderer::new(gpu, prepared)?)),
+            Some(gpu) => Ok(Renderer::Gpu(Box::new(GpuRenderer::new(gpu, prepared)?))),
             None => Ok(Renderer::Cpu),
         }
     }
