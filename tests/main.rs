@@ -1,7 +1,9 @@
 //! Cross-crate accuracy and end-to-end tests, one binary with a module per topic.
 
+mod load;
 mod lut_accuracy;
 mod lut_files;
 mod physics;
 mod render;
 mod shader_twins;
+mod stress;

@@ -71,7 +71,7 @@ fn degenerate_points_are_defined() {
 }
 
 /// Transmittance from the transmitted amplitude (Born & Wolf, Sec. 7.6.1), independent of R.
-fn airy_transmittance(stack: &FilmStack, cos: f64, d_nm: f64, lambda_nm: f64) -> (f64, f64) {
+pub(crate) fn airy_transmittance(stack: &FilmStack, cos: f64, d_nm: f64, lambda_nm: f64) -> (f64, f64) {
     let (n1, n2, n3) = (stack.eta_outer, stack.eta_film, stack.eta_inner);
     let c1 = Complex64::new(cos, 0.0);
     let c2 = cos_theta_in(n1, cos, n2);
@@ -80,7 +80,9 @@ fn airy_transmittance(stack: &FilmStack, cos: f64, d_nm: f64, lambda_nm: f64) ->
     let t_p = |ni: f64, ci: Complex64, nt: f64, ct: Complex64| 2.0 * ni * ci / (nt * ci + ni * ct);
     let (r12_s, r12_p) = fresnel_r(n1, c1, n2, c2);
     let (r23_s, r23_p) = fresnel_r(n2, c2, n3, c3);
-    let delta = 4.0 * PI * n2 * c2 * d_nm / lambda_nm;
+    // The same rounding of the phase as the core's, (4 pi n2 cos(theta_2)) d (1 / lambda): at
+    // d = 10^6 nm the phase is ~10^5 rad, and one ulp of it would move R + T by ~1e-12.
+    let delta = 4.0 * PI * n2 * c2 * d_nm * (1.0 / lambda_nm);
     let half = (Complex64::i() * delta * 0.5).exp();
     let full = half * half;
     let flux = (n3 * c3).re / (n1 * cos);

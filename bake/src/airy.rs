@@ -28,8 +28,12 @@ impl FilmStack {
         let cos_3 = cos_theta_in(eta_1, cos_theta_1, eta_3);
         let (r13_s, r13_p) = fresnel_r(eta_1, cos_1, eta_3, cos_3);
         let bare = Polarised { s: r13_s.norm_sqr(), p: r13_p.norm_sqr() };
-        let regime = if cos_theta_1 <= 0.0 {
+        // At grazing incidence any film reflects everything, unless the film is the outer medium
+        // itself (no interface to reflect at, only the bare n1|n3 one).
+        let regime = if cos_theta_1 <= 0.0 && eta_2 != eta_1 {
             Regime::Grazing
+        } else if cos_theta_1 <= 0.0 {
+            Regime::Bare
         } else {
             let (r12_s, r12_p) = fresnel_r(eta_1, cos_1, eta_2, cos_2);
             let (r23_s, r23_p) = fresnel_r(eta_2, cos_2, eta_3, cos_3);
@@ -75,6 +79,8 @@ pub struct FilmAtAngle {
 enum Regime {
     /// cos(theta_1) = 0: any film reflects everything (Eq. 9).
     Grazing,
+    /// cos(theta_1) = 0 with a film of the outer medium's index: only the n1|n3 interface is left.
+    Bare,
     /// Real angle inside the film: the phase is real and the Airy sum is a Fourier series in it.
     Propagating { phase_per_nm: f64, s: AirySeries, p: AirySeries },
     /// Total internal reflection at the outer face: the film is crossed by an evanescent wave
@@ -86,11 +92,18 @@ impl FilmAtAngle {
     /// Reflectance of a film of thickness `d_nm` at wavelength `lambda_nm`, averaged over a
     /// spectral bin of width `bin_nm` around it (0 for monochromatic light; Eq. 8).
     pub fn reflectance(&self, d_nm: f64, lambda_nm: f64, bin_nm: f64) -> Polarised {
+        let r = self.reflectance_unclamped(d_nm, lambda_nm, bin_nm);
+        // A lossless film reflects at most everything: total reflection can round to 1 + 2e-16.
+        Polarised { s: r.s.clamp(0.0, 1.0), p: r.p.clamp(0.0, 1.0) }
+    }
+
+    fn reflectance_unclamped(&self, d_nm: f64, lambda_nm: f64, bin_nm: f64) -> Polarised {
         if d_nm <= 0.0 {
             return self.bare;
         }
         match self.regime {
             Regime::Grazing => Polarised { s: 1.0, p: 1.0 },
+            Regime::Bare => self.bare,
             Regime::Propagating { phase_per_nm, s, p } => {
                 let bin = PhaseBin::new(phase_per_nm * d_nm, lambda_nm, bin_nm);
                 Polarised { s: s.bin_average(&bin), p: p.bin_average(&bin) }

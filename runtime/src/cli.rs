@@ -4,6 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 use thinfilm_render::env::{EnvSource, Mapping};
 use thinfilm_render::film::FilmMethod;
 use thinfilm_render::gpu::Gpu;
@@ -72,6 +73,10 @@ struct Args {
     /// What to write: beauty, thickness (micrometres) or reflectance (first film's RGB factor).
     #[arg(long, default_value = "beauty")]
     aov: Aov,
+    /// Benchmark: render the frames (--frames, default 100) without writing images, then print
+    /// start-up times and one line of key=value results (median and p95 ms per frame, ...).
+    #[arg(long)]
+    bench: bool,
 }
 
 fn parse_frames(s: &str) -> Result<(u32, u32), String> {
@@ -107,7 +112,9 @@ pub fn run() -> Result<()> {
             other => other,
         };
     }
-    refuse_overwriting_inputs(&args, &scene)?;
+    if !args.bench {
+        refuse_overwriting_inputs(&args, &scene)?;
+    }
     if !(args.fps.is_finite() && args.fps > 0.0) {
         bail!("--fps {}: expected a positive number of frames per second", args.fps);
     }
@@ -124,6 +131,7 @@ pub fn run() -> Result<()> {
         aov: args.aov,
         lut: args.lut.clone(),
     };
+    let started = Instant::now();
     let gpu = match args.backend {
         Backend::Cpu => None,
         Backend::Gpu => Some(Gpu::new()?),
@@ -135,9 +143,48 @@ pub fn run() -> Result<()> {
             }
         },
     };
+    if let Some(gpu) = &gpu {
+        gpu.check_image_size(settings.width, settings.height)?;
+    }
+    let device_ms = lap(&started);
     let prepared = Prepared::new(&scene, &settings)?;
+    let scene_ms = lap(&started) - device_ms;
     let mut renderer = Renderer::new(gpu.as_ref(), &prepared)?;
+    let pipeline_ms = lap(&started) - device_ms - scene_ms;
     let device = gpu.as_ref().map_or_else(|| "CPU".to_string(), Gpu::describe);
+    if args.bench {
+        eprintln!(
+            "startup: device {device_ms:.1} ms, scene {scene_ms:.1} ms (environment prefilter, LUTs), \
+             pipeline and uploads {pipeline_ms:.1} ms"
+        );
+        let (start, end) = args.frames.unwrap_or((0, 100));
+        let mut times = Vec::with_capacity((end - start) as usize);
+        for i in start..end {
+            let t = Instant::now();
+            renderer.render(&prepared, args.time + i as f32 / args.fps)?;
+            times.push(lap(&t));
+        }
+        times.sort_by(f64::total_cmp);
+        let pick = |q: f64| times[((times.len() as f64 * q).ceil() as usize).clamp(1, times.len()) - 1];
+        println!(
+            "bench median_ms={:.3} p95_ms={:.3} frames={} backend={} adapter=\"{device}\" width={} height={} \
+             samples={} film={} rss_mib={} peak_rss_mib={}",
+            pick(0.5),
+            pick(0.95),
+            times.len(),
+            if gpu.is_some() { "gpu" } else { "cpu" },
+            settings.width,
+            settings.height,
+            settings.samples,
+            match settings.film {
+                FilmMethod::Lut => "lut",
+                FilmMethod::Spectral => "spectral",
+            },
+            memory_mib("VmRSS:"),
+            memory_mib("VmHWM:")
+        );
+        return Ok(());
+    }
     match args.frames {
         None => {
             let frame = renderer.render(&prepared, args.time)?;
@@ -171,6 +218,20 @@ pub fn run() -> Result<()> {
         }
     }
     Ok(())
+}
+
+fn lap(since: &Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// Resident memory of this process now (`VmRSS:`) or at its peak (`VmHWM:`) in MiB, as Linux
+/// reports it; "n/a" elsewhere.
+fn memory_mib(field: &str) -> String {
+    let kib = std::fs::read_to_string("/proc/self/status").ok().and_then(|status| {
+        let line = status.lines().find(|l| l.starts_with(field))?;
+        line.split_whitespace().nth(1)?.parse::<f64>().ok()
+    });
+    kib.map_or_else(|| "n/a".to_string(), |k| format!("{:.1}", k / 1024.0))
 }
 
 impl Args {

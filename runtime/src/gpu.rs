@@ -64,7 +64,22 @@ impl Gpu {
         format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
     }
 
-    /// Refuses sizes this device cannot hold, before any work is done.
+    /// Refuses an image this device cannot hold, before any work is done.
+    pub fn check_image_size(&self, width: u32, height: u32) -> Result<(), GpuError> {
+        let max_2d = self.device.limits().max_texture_dimension_2d as u64;
+        self.limit("image width", width as u64, max_2d)?;
+        self.limit("image height", height as u64, max_2d)
+    }
+
+    fn limit(&self, what: &'static str, value: u64, limit: u64) -> Result<(), GpuError> {
+        if value > limit {
+            Err(GpuError::Limit { what, value, limit, adapter: self.describe() })
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Refuses resources this device cannot hold.
     pub fn check_limits(&self, prepared: &Prepared) -> Result<(), GpuError> {
         let limits = self.device.limits();
         let limit = |what, value: u64, limit: u64| {

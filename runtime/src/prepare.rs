@@ -27,6 +27,8 @@ pub struct Settings {
     pub lut: Option<PathBuf>,
 }
 
+/// Largest image side on any backend (a GPU may allow less; it is asked).
+pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// Most samples per pixel: beyond this supersampling stops paying (and a frame takes minutes).
 pub const MAX_SAMPLES: u32 = 1024;
 /// Most bubbles a scene may hold: each ray tests every bubble, so beyond this a frame takes hours.
@@ -60,8 +62,12 @@ pub struct Prepared {
 impl Prepared {
     pub fn new(scene: &Scene, settings: &Settings) -> Result<Prepared, PrepareError> {
         let bad = |m: String| Err(PrepareError::Settings(m));
-        if settings.width == 0 || settings.height == 0 {
-            return bad(format!("image size {}x{}: expected at least 1x1", settings.width, settings.height));
+        let sides = 1..=MAX_IMAGE_SIDE;
+        if !sides.contains(&settings.width) || !sides.contains(&settings.height) {
+            return bad(format!(
+                "image size {}x{}: expected 1..={MAX_IMAGE_SIDE} pixels on each side",
+                settings.width, settings.height
+            ));
         }
         if !(1..=MAX_SAMPLES).contains(&settings.samples) {
             return bad(format!("--samples {}: expected 1..={MAX_SAMPLES}", settings.samples));

@@ -88,3 +88,26 @@ fn an_animation_slice_renders_the_same_frames_as_the_whole_sequence() {
     assert!(all == std::fs::read(dir.path().join("slice_0002.exr")).unwrap(), "frame 2 differs");
     assert!(all != std::fs::read(dir.path().join("all_0001.exr")).unwrap(), "frames move with time");
 }
+
+/// The benchmark line's value of `key`.
+fn bench_value(stdout: &str, key: &str) -> f64 {
+    let line = stdout.lines().find(|l| l.starts_with("bench ")).expect("a bench line");
+    let field = line.split(' ').find_map(|f| f.strip_prefix(&format!("{key}="))).expect("the key");
+    field.parse().unwrap()
+}
+
+#[test]
+fn a_ten_thousand_frame_animation_keeps_memory_flat() {
+    let dir = tempfile::tempdir().unwrap();
+    let rss = |frames: &str| {
+        let args = ["--bench", "--frames", frames, "--width", "16", "--height", "9", "--samples", "1"];
+        let out = render(dir.path(), &args, &[]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let stdout = text(&out.stdout);
+        assert_eq!(bench_value(&stdout, "frames"), frames.parse::<f64>().unwrap());
+        bench_value(&stdout, "rss_mib")
+    };
+    let (short, long) = (rss("1000"), rss("10000"));
+    // A leak of one 16x9 half-float readback per frame would add 11 MiB over the extra 9,000 frames.
+    assert!(long - short < 4.0, "resident memory {short} MiB after 1,000 frames, {long} MiB after 10,000");
+}
