@@ -68,7 +68,8 @@ fn film_spectral(d_nm: f32, cos_theta: f32, eta: f32) -> vec3<f32> {
         return vec3<f32>(0.0); // no film, and no interface between equal media (Eq. 9)
     }
     if cos_theta <= 0.0 {
-        return vec3<f32>(1.0);
+        // Grazing light: a film reflects everything, unless it is made of the outer medium.
+        return vec3<f32>(select(1.0, 0.0, eta == 1.0));
     }
     let c1 = cos_theta;
     // (eta^2 - sin^2) / eta^2 written so that f32 keeps c1^2 beside 1 at grazing incidence.

@@ -2,8 +2,7 @@
 
 use glam::Vec3;
 use thinfilm_render::film::FilmMethod;
-use thinfilm_render::gpu::GpuRenderer;
-use thinfilm_render::prepare::{Prepared, MAX_BUBBLES};
+use thinfilm_render::prepare::{Prepared, MAX_BUBBLES, MAX_IMAGE_SIDE};
 use thinfilm_render::scene::Scene;
 use thinfilm_render::trace::Aov;
 use thinfilm_tests::{gpu, render_gpu, render_on_cpu, settings};
@@ -23,13 +22,14 @@ fn a_hundred_thousand_bubbles_are_refused_up_front_with_the_limit() {
 #[test]
 fn sizes_beyond_the_device_are_refused_with_its_limit() {
     let limit = gpu().device.limits().max_texture_dimension_2d;
-    let s = settings(limit + 1, 16, 1, FilmMethod::Lut, Aov::Beauty);
-    let prepared = Prepared::new(&Scene { bubbles: vec![], ..Scene::builtin() }, &s).unwrap();
-    let error = GpuRenderer::new(gpu(), &prepared).err().expect("refused").to_string();
+    let error = gpu().check_image_size(limit + 1, 16).err().expect("refused").to_string();
     assert!(
         error.contains(&format!("image width {} exceeds this adapter's limit of {limit}", limit + 1)),
         "{error}"
     );
+    let too_wide = settings(MAX_IMAGE_SIDE + 1, 16, 1, FilmMethod::Lut, Aov::Beauty);
+    let error = Prepared::new(&Scene::builtin(), &too_wide).err().expect("refused").to_string();
+    assert!(error.contains(&format!("expected 1..={MAX_IMAGE_SIDE} pixels on each side")), "{error}");
     let error = Prepared::new(&Scene::builtin(), &settings(64, 36, 5000, FilmMethod::Lut, Aov::Beauty))
         .err()
         .unwrap();

@@ -107,3 +107,20 @@ fn thick_films_show_no_false_colour() {
     eprintln!("thick films: worst |rgb - incoherent| {:.2e} at 1e5 nm, {:.2e} at 1e6 nm", worst[0], worst[1]);
     assert!(worst[0] < 1e-3 && worst[1] < 1e-3, "{worst:?}");
 }
+
+#[test]
+fn an_environment_without_colour_channels_is_refused() {
+    use exr::prelude::*;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("grey.exr");
+    let channels =
+        AnyChannels::sort(smallvec::smallvec![AnyChannel::new("Y", FlatSamples::F32(vec![0.5; 8 * 4]))]);
+    Image::from_channels((8, 4), channels).write().to_file(&path).unwrap();
+    let source = thinfilm_render::env::EnvSource::File {
+        path: path.clone(),
+        mapping: thinfilm_render::env::Mapping::Equirect,
+    };
+    let error = thinfilm_render::env::load(&source, &Default::default()).err().expect("refused").to_string();
+    assert!(error.contains("grey.exr"), "{error}");
+    eprintln!("{error}");
+}

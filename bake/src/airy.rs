@@ -133,9 +133,8 @@ pub struct PhaseBin {
     /// Centre of the interval, and e^{i delta_centre}.
     pub delta: f64,
     pub z: Complex64,
-    /// Width W of the interval in radians, and e^{i W / 2}.
+    /// Width W of the interval in radians.
     pub width: f64,
-    pub half_turn: Complex64,
 }
 
 impl PhaseBin {
@@ -143,12 +142,7 @@ impl PhaseBin {
     pub fn new(phase_nm: f64, lambda_nm: f64, bin_nm: f64) -> Self {
         let (c, w) = PhaseBin::factors(lambda_nm, bin_nm);
         let (delta, width) = (phase_nm * c, phase_nm * w);
-        PhaseBin {
-            delta,
-            z: Complex64::from_polar(1.0, delta),
-            width,
-            half_turn: Complex64::from_polar(1.0, 0.5 * width),
-        }
+        PhaseBin { delta, z: Complex64::from_polar(1.0, delta), width }
     }
 
     /// (centre, width) of the interval per unit of `phase_nm`.
@@ -167,10 +161,11 @@ pub struct AirySeries {
     a0: f64,
     b: Complex64,
     q: Complex64,
-    /// Widest bins (as W^2 and W^4) for which the point value and the Taylor form of
-    /// `bin_average` are within TAYLOR_TOLERANCE of the bin average.
-    point_max_w2: f64,
-    taylor_max_w4: f64,
+    q_abs: f64,
+    /// |B| (1 + |q|) / 12 and |B| P(|q|) / 960, over TAYLOR_TOLERANCE: the error bounds of the
+    /// point value and of the Taylor form in `bin_average`, but for their W and distance factors.
+    point_bound: f64,
+    taylor_bound: f64,
     /// i B / q, the factor of the logarithms in the closed-form bin average.
     i_b_over_q: Complex64,
 }
@@ -185,18 +180,14 @@ impl AirySeries {
         let t_sq = t.norm_sqr();
         let a0 = r12 * r12 + t_sq / one_minus_q_sq;
         let b = t * r12 + q * (t_sq / one_minus_q_sq);
-        // The Taylor form drops (m W)^4 / 1920 of harmonic m, whose amplitude is 2 |B| |q|^(m-1);
-        // summed over m (Eulerian numbers) that is |B| W^4 P(|q|) / (960 (1 - |q|)^5).
         let eulerian = 1.0 + q_abs * (11.0 + q_abs * (11.0 + q_abs));
-        let taylor_error_per_w4 = b.norm() * eulerian / (960.0 * (1.0 - q_abs).powi(5));
-        // The point value drops (m W)^2 / 24 of harmonic m: |B| W^2 (1 + |q|) / (12 (1 - |q|)^3).
-        let point_error_per_w2 = b.norm() * (1.0 + q_abs) / (12.0 * (1.0 - q_abs).powi(3));
         AirySeries {
             a0,
             b,
             q,
-            point_max_w2: TAYLOR_TOLERANCE / point_error_per_w2,
-            taylor_max_w4: TAYLOR_TOLERANCE / taylor_error_per_w4,
+            q_abs,
+            point_bound: b.norm() * (1.0 + q_abs) / (12.0 * TAYLOR_TOLERANCE),
+            taylor_bound: b.norm() * eulerian / (960.0 * TAYLOR_TOLERANCE),
             i_b_over_q: if q == Complex64::ZERO { Complex64::ZERO } else { Complex64::i() * b / q },
         }
     }
@@ -216,19 +207,28 @@ impl AirySeries {
     }
 
     /// The mean of R(delta) over the bin's phase interval (Eq. 8). Where the interval is narrow
-    /// against the fringes (whose sharpness grows with |q|), the point value R or the second-order
-    /// Taylor form R + W^2 R'' / 24 is within TAYLOR_TOLERANCE and needs no logarithm; elsewhere
-    /// the closed-form integral A0 + 2 Re[B (i / q) (ln(1 - q z_b) - ln(1 - q z_a))] / W is used.
+    /// against the fringes, the point value R or the second-order Taylor form R + W^2 R'' / 24 is
+    /// within TAYLOR_TOLERANCE and needs no logarithm; elsewhere the closed-form integral
+    /// A0 + 2 Re[B (i / q) (ln(1 - q z_b) - ln(1 - q z_a))] / W is used.
+    ///
+    /// The bounds: averaging over width W leaves at most W^2 / 24 max|R''| of the point value and
+    /// W^4 / 1920 max|R''''| of the Taylor form. With g = z / (1 - q z), |g''| <= (1 + |q|) / m^3
+    /// and |g''''| <= P(|q|) / m^5 (P = 1 + 11|q| + 11|q|^2 + |q|^3), where m = |1 - q z| - |q| W / 2
+    /// bounds |1 - q z| from below over the bin: only bins near a sharp fringe's peak need logarithms.
     #[inline(always)]
     pub fn bin_average(&self, bin: &PhaseBin) -> f64 {
         let one = Complex64::ONE;
         let w2 = bin.width * bin.width;
-        if w2 <= self.point_max_w2 {
-            self.at(bin.z)
-        } else if w2 * w2 <= self.taylor_max_w4 {
-            let qz = self.q * bin.z;
-            let den = one - qz;
-            let inv = den.conj() * den.norm_sqr().recip();
+        let qz = self.q * bin.z;
+        let den = one - qz;
+        let den_sq = den.norm_sqr();
+        let m = den_sq.sqrt() - 0.5 * self.q_abs * bin.width;
+        let m3 = m * m * m;
+        if m > 0.0 && self.point_bound * w2 <= m3 {
+            let num = self.b * bin.z;
+            self.a0 + 2.0 * (num.re * den.re + num.im * den.im) / den_sq
+        } else if m > 0.0 && self.taylor_bound * w2 * w2 <= m3 * m * m {
+            let inv = den.conj() * den_sq.recip();
             let r = self.b * bin.z * inv;
             // d^2/d delta^2 of z / (1 - q z) is -z (1 + q z) / (1 - q z)^3.
             let r_second = r * (one + qz) * inv * inv;
@@ -238,8 +238,9 @@ impl AirySeries {
             // |u_b|^2 / |u_a|^2 and one angle of u_b conj(u_a). Both u have a positive real part
             // (|q| < 1), so the angle difference needs no unwrapping.
             let k = self.i_b_over_q;
-            let u_a = one - self.q * bin.z * bin.half_turn.conj();
-            let u_b = one - self.q * bin.z * bin.half_turn;
+            let half_turn = Complex64::from_polar(1.0, 0.5 * bin.width);
+            let u_a = one - qz * half_turn.conj();
+            let u_b = one - qz * half_turn;
             let ratio = u_b * u_a.conj();
             let d_ln_abs = 0.5 * (u_b.norm_sqr() / u_a.norm_sqr()).ln();
             let d_arg = ratio.im.atan2(ratio.re);

@@ -47,26 +47,19 @@ pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<DV
     for s in &spectrum.samples {
         let (centre, width) = PhaseBin::factors(s.lambda_nm, s.bin_nm);
         let mut delta = Phasor::new(phase_per_nm * centre, d_linear, d_quadratic);
-        let mut half_width = Phasor::new(0.5 * phase_per_nm * width, d_linear, d_quadratic);
+        let width_per_nm = phase_per_nm * width;
         for (i, (&d_nm, out)) in d.iter().zip(rgb.iter_mut()).enumerate() {
             if i % REANCHOR == 0 {
                 delta.anchor(i, d_nm);
-                half_width.anchor(i, d_nm);
             }
             let r = if d_nm <= 0.0 {
                 film.reflectance(d_nm, s.lambda_nm, s.bin_nm).unpolarised()
             } else {
-                let bin = PhaseBin {
-                    delta: delta.k * d_nm,
-                    z: delta.z,
-                    width: 2.0 * half_width.k * d_nm,
-                    half_turn: half_width.z,
-                };
+                let bin = PhaseBin { delta: delta.k * d_nm, z: delta.z, width: width_per_nm * d_nm };
                 0.5 * (airy_s.bin_average(&bin) + airy_p.bin_average(&bin))
             };
             *out += s.rgb_weight * r;
             delta.advance();
-            half_width.advance();
         }
     }
     rgb

@@ -99,7 +99,7 @@ struct BakeArgs {
     #[arg(long, default_value = "0..2000", value_parser = parse_range)]
     thickness: (f64, f64),
     /// Table size as WxH: W thickness samples by H cos(theta) samples.
-    #[arg(long, default_value = "1024x192", value_parser = parse_size, conflicts_with = "max_error")]
+    #[arg(long, default_value = "640x192", value_parser = parse_size, conflicts_with = "max_error")]
     size: (usize, usize),
     /// Texel precision in the file: half or float.
     #[arg(long, default_value = "half")]
@@ -140,7 +140,7 @@ fn parse_range(s: &str) -> Result<(f64, f64), String> {
 }
 
 fn parse_size(s: &str) -> Result<(usize, usize), String> {
-    let (w, h) = s.split_once('x').ok_or_else(|| format!("'{s}': expected WxH, e.g. 1024x192"))?;
+    let (w, h) = s.split_once('x').ok_or_else(|| format!("'{s}': expected WxH, e.g. 640x192"))?;
     let num = |t: &str| t.parse::<usize>().map_err(|_| format!("'{t}' is not a whole number"));
     let (w, h) = (num(w)?, num(h)?);
     let max = lut_file::MAX_SAMPLES;
@@ -165,12 +165,13 @@ pub fn run() -> Result<()> {
 }
 
 /// Sizes tried by --max-error, smallest first.
-const SIZE_LADDER: [(usize, usize); 10] = [
+const SIZE_LADDER: [(usize, usize); 11] = [
     (128, 32),
     (256, 32),
     (256, 64),
     (512, 64),
     (512, 128),
+    (640, 192),
     (1024, 128),
     (1024, 192),
     (1024, 256),

@@ -145,7 +145,7 @@ impl LutSpec {
     /// The default soap-film table: its size and axes are chosen by the measurements in the README.
     pub fn soap_default() -> Self {
         LutSpec {
-            width: 1024,
+            width: 640,
             height: 192,
             thickness_nm: (0.0, 2000.0),
             thickness_axis: Axis::Sqrt,

@@ -72,7 +72,7 @@ fn max_error_picks_the_smallest_size_that_meets_it() {
     // Each size tried is reported; the one written is the first that met the goal.
     let last = stderr.lines().last().unwrap();
     assert!(last.starts_with(&format!("{}x{}:", lut.spec.width, lut.spec.height)), "{stderr}");
-    assert!((lut.spec.width, lut.spec.height) < (1024, 192), "a loose goal needs a small table: {stderr}");
+    assert!((lut.spec.width, lut.spec.height) < (640, 192), "a loose goal needs a small table: {stderr}");
 }
 
 #[test]
