@@ -22,7 +22,7 @@ fn a_hundred_thousand_bubbles_are_refused_up_front_with_the_limit() {
 #[test]
 fn sizes_beyond_the_device_are_refused_with_its_limit() {
     let limit = gpu().device.limits().max_texture_dimension_2d;
-    let error = gpu().check_image_size(limit + 1, 16).err().expect("refused").to_string();
+    let error = gpu().check_image_size(limit + 1, 16).expect_err("refused").to_string();
     assert!(
         error.contains(&format!("image width {} exceeds this adapter's limit of {limit}", limit + 1)),
         "{error}"

@@ -120,7 +120,7 @@ fn an_environment_without_colour_channels_is_refused() {
         path: path.clone(),
         mapping: thinfilm_render::env::Mapping::Equirect,
     };
-    let error = thinfilm_render::env::load(&source, &Default::default()).err().expect("refused").to_string();
+    let error = thinfilm_render::env::load(&source, &Default::default()).expect_err("refused").to_string();
     assert!(error.contains("grey.exr"), "{error}");
     eprintln!("{error}");
 }
