@@ -121,6 +121,5 @@ fn an_environment_without_colour_channels_is_refused() {
         mapping: thinfilm_render::env::Mapping::Equirect,
     };
     let error = thinfilm_render::env::load(&source, &Default::default()).expect_err("refused").to_string();
-    assert!(error.contains("grey.exr"), "{error}");
-    eprintln!("{error}");
+    assert!(error.contains("grey.exr: no layer has R, G and B channels (channels found: Y)"), "{error}");
 }

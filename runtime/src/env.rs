@@ -143,6 +143,8 @@ pub enum EnvError {
     UnsupportedExtension { path: PathBuf, extension: String },
     #[error("environment file {path}: not a decodable {format} file (truncated or corrupt?): {message}")]
     Decode { path: PathBuf, format: &'static str, message: String },
+    #[error("environment file {path}: no layer has R, G and B channels (channels found: {found})")]
+    NoColour { path: PathBuf, found: String },
     #[error("environment file {path}: image has zero size ({width}x{height})")]
     ZeroSize { path: PathBuf, width: usize, height: usize },
     #[error(
@@ -404,9 +406,12 @@ fn read_exr(path: &Path) -> Result<EnvLevel, EnvError> {
     let rgb_layer = metadata.headers.iter().find(|header| {
         ["R", "G", "B"].iter().all(|name| header.channels.list.iter().any(|channel| channel.name.eq(name)))
     });
-    if let Some(header) = rgb_layer {
-        check_size(path, header.layer_size.width(), header.layer_size.height())?;
-    }
+    let Some(header) = rgb_layer else {
+        let names: Vec<String> =
+            metadata.headers.iter().flat_map(|h| h.channels.list.iter().map(|c| c.name.to_string())).collect();
+        return Err(EnvError::NoColour { path: path.to_owned(), found: names.join(", ") });
+    };
+    check_size(path, header.layer_size.width(), header.layer_size.height())?;
     let image = exr::prelude::read_first_rgba_layer_from_file(
         path,
         |resolution, _| EnvLevel {
