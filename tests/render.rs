@@ -185,3 +185,69 @@ fn rendering_is_deterministic() {
     assert!(render_gpu(&scene, &s, 2.0) == render_gpu(&scene, &s, 2.0), "GPU frames differ");
     assert!(render_on_cpu(&scene, &s, 2.0) == render_on_cpu(&scene, &s, 2.0), "CPU frames differ");
 }
+
+/// A uniform sky of 0.5 with a sun of 10^5 covering a few texels, as an EXR file.
+fn sun_sky(dir: &std::path::Path) -> EnvSource {
+    let path = dir.join("sun.hdr");
+    let (w, h) = (256u32, 128u32);
+    let image = image::Rgb32FImage::from_fn(w, h, |x, y| {
+        let sun = (0..3).contains(&x) && (40..43).contains(&y);
+        image::Rgb(if sun { [1e5, 1e5, 0.9e5] } else { [0.5, 0.5, 0.55] })
+    });
+    image::DynamicImage::ImageRgb32F(image).save(&path).unwrap();
+    EnvSource::File { path, mapping: thinfilm_render::env::Mapping::Equirect }
+}
+
+#[test]
+fn a_bright_sun_makes_no_nan_and_no_fireflies() {
+    let dir = tempfile::tempdir().unwrap();
+    // Distant bubbles, each a few pixels wide, under a 10^5 sun: their mirror image of the sun is
+    // far smaller than a pixel, the case where point-sampled reflections sparkle.
+    let mut scene = with_env(Scene::builtin(), sun_sky(dir.path()));
+    scene.bubbles = (0..12)
+        .map(|i| bubble(Vec3::new(-3.3 + 0.6 * i as f32, 0.5 * ((i * 7 % 5) as f32 - 2.0), -4.0), 0.3))
+        .collect();
+    let s = |samples, aov| settings(160, 90, samples, FilmMethod::Lut, aov);
+    let one = render_gpu(&scene, &s(1, Aov::Beauty), 0.0);
+    let many = render_gpu(&scene, &s(64, Aov::Beauty), 0.0);
+    let covered = render_gpu(&scene, &s(1, Aov::Thickness), 0.0);
+    assert!(one.pixels.iter().flatten().all(|c| c.is_finite()), "NaN or infinity in the frame");
+    // A firefly is a pixel that one sample lights far above what its whole area averages to. The
+    // sun (behind the camera) mirrored in a bubble this small is far smaller than a pixel, so a
+    // point-sampled lookup would light a pixel by R * 10^5 when it hits the image and not at all
+    // otherwise: hundreds of times the pixel's mean. Prefiltered lookups spread the sun over each
+    // ray's footprint, widened by the film's curvature, so one sample sees about what the pixel's
+    // area does (measured: within a factor 2.4 on llvmpipe). Compared inside the bubbles only
+    // (pixels whose neighbours are all covered), as at silhouettes one sample may hit or miss.
+    let inside = |x: usize, y: usize| {
+        (y - 1..=y + 1).all(|j| (x - 1..=x + 1).all(|i| covered.pixels[j * 160 + i][0] > 0.0))
+    };
+    let luminance = |p: &[f32; 3]| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+    let (mut worst, mut count, mut brightest) = (0.0f32, 0, 0.0f32);
+    for y in 1..89 {
+        for x in 1..159 {
+            if inside(x, y) {
+                let (a, b) = (luminance(&one.pixels[y * 160 + x]), luminance(&many.pixels[y * 160 + x]));
+                worst = worst.max(a / b);
+                brightest = brightest.max(b);
+                count += 1;
+            }
+        }
+    }
+    eprintln!("sun of 1e5: {count} pixels inside bubbles, worst 1-sample / 64-sample {worst:.2}, brightest {brightest:.0}");
+    assert!(count > 100 && worst < 4.0, "a pixel is {worst} times brighter with one sample than with 64");
+}
+
+#[test]
+fn a_film_without_a_lut_on_hand_is_baked_at_start_up() {
+    let mut scene = Scene::builtin();
+    scene.bubbles[1].film_ior = 1.45;
+    let prepared =
+        thinfilm_render::prepare::Prepared::new(&scene, &settings(32, 18, 1, FilmMethod::Lut, Aov::Beauty))
+            .unwrap();
+    assert_eq!(prepared.luts.len(), 2, "one LUT per distinct film");
+    assert_eq!(prepared.luts[0].spec.stack.eta_film, 1.33);
+    assert_eq!(prepared.luts[1].spec.stack.eta_film, 1.45);
+    assert_eq!(prepared.bubbles[1].film_layer, 1);
+    assert_eq!(prepared.luts[1].spec.width, prepared.luts[0].spec.width, "all layers share a layout");
+}

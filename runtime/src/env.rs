@@ -407,8 +407,11 @@ fn read_exr(path: &Path) -> Result<EnvLevel, EnvError> {
         ["R", "G", "B"].iter().all(|name| header.channels.list.iter().any(|channel| channel.name.eq(name)))
     });
     let Some(header) = rgb_layer else {
-        let names: Vec<String> =
-            metadata.headers.iter().flat_map(|h| h.channels.list.iter().map(|c| c.name.to_string())).collect();
+        let names: Vec<String> = metadata
+            .headers
+            .iter()
+            .flat_map(|h| h.channels.list.iter().map(|c| c.name.to_string()))
+            .collect();
         return Err(EnvError::NoColour { path: path.to_owned(), found: names.join(", ") });
     };
     check_size(path, header.layer_size.width(), header.layer_size.height())?;
