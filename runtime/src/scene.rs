@@ -154,7 +154,7 @@ impl Scene {
             },
             environment: Environment { source: EnvSource::Sky, rotation_deg: 0.0, intensity: 1.0 },
             bubbles: vec![
-                bubble(Vec3::new(-0.3, 0.1, 0.0), 1.25, 150.0, 900.0, 1.3, 0.6),
+                bubble(Vec3::new(-0.3, 0.1, 0.0), 1.25, 20.0, 900.0, 1.3, 0.6),
                 bubble(Vec3::new(1.75, -0.55, 0.8), 0.6, 60.0, 500.0, 2.0, 0.3),
                 bubble(Vec3::new(-2.1, 0.95, -1.2), 0.45, 250.0, 1500.0, 1.7, 0.2),
             ],
