@@ -217,7 +217,7 @@ fn a_bright_sun_makes_no_nan_and_no_fireflies() {
     // point-sampled lookup would light a pixel by R * 10^5 when it hits the image and not at all
     // otherwise: hundreds of times the pixel's mean. Prefiltered lookups spread the sun over each
     // ray's footprint, widened by the film's curvature, so one sample sees about what the pixel's
-    // area does (measured: within a factor 2.4 on llvmpipe). Compared inside the bubbles only
+    // area does (measured: within a factor 2.9 on llvmpipe). Compared inside the bubbles only
     // (pixels whose neighbours are all covered), as at silhouettes one sample may hit or miss.
     let inside = |x: usize, y: usize| {
         (y - 1..=y + 1).all(|j| (x - 1..=x + 1).all(|i| covered.pixels[j * 160 + i][0] > 0.0))
