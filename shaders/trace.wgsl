@@ -103,9 +103,15 @@ fn env_lookup(dir: vec3<f32>, spread: f32) -> vec3<f32> {
         params.env_rotation, params.env_scale);
 }
 
+// Twin of `film::CONSTANT_REFLECTANCE`.
+const FILM_CONSTANT_REFLECTANCE: f32 = 0.04;
+
+// Twin of `FilmShading::reflectance`, by `params.film_method` (0 LUT, 1 samples, 2 constant).
 fn film_reflectance(b: Bubble, d_nm: f32, cos_theta: f32) -> vec3<f32> {
     if params.film_method == 1u {
         return film_spectral(d_nm, cos_theta, b.film_ior);
+    } else if params.film_method == 2u {
+        return vec3<f32>(FILM_CONSTANT_REFLECTANCE);
     }
     return lut_sample(b.film_layer, d_nm, cos_theta);
 }
@@ -126,7 +132,10 @@ fn shade_crossing(origin: vec3<f32>, dir: vec3<f32>, hit: Crossing, footprint: f
     let cos_theta = min(abs(dot(dir, normal)), 1.0);
     let film = NoiseFilm(b.thickness_min_nm, b.thickness_max_nm, b.noise_scale, b.noise_octaves,
         b.noise_speed, b.drainage, b.seed);
-    let d_nm = noise_thickness_nm(normal, film, params.time);
+    var d_nm = 0.0;
+    if params.film_method != 2u {
+        d_nm = noise_thickness_nm(normal, film, params.time);
+    }
     let reflectance = film_reflectance(b, d_nm, cos_theta);
     let reflected = dir - normal * (2.0 * dot(dir, normal));
     return Shaded(point, reflected, d_nm, reflectance, 2.0 * footprint / b.radius);

@@ -58,7 +58,8 @@ fn gpu_and_cpu_agree_from_the_lut() {
 fn gpu_lut_matches_the_cpu_spectral_reference() {
     let scene = Scene::builtin();
     let gpu = render_gpu(&scene, &settings(320, 180, 1, FilmMethod::Lut, Aov::Reflectance), 0.0);
-    let cpu = render_on_cpu(&scene, &settings(320, 180, 1, FilmMethod::Spectral, Aov::Reflectance), 0.0);
+    let cpu =
+        render_on_cpu(&scene, &settings(320, 180, 1, FilmMethod::Spectral(None), Aov::Reflectance), 0.0);
     let spectrum = Spectrum::reference(Illuminant::D65);
     let to_d = |p: [f32; 3]| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
     let mut errors: Vec<f64> = gpu
@@ -250,4 +251,23 @@ fn a_film_without_a_lut_on_hand_is_baked_at_start_up() {
     assert_eq!(prepared.luts[1].spec.stack.eta_film, 1.45);
     assert_eq!(prepared.bubbles[1].film_layer, 1);
     assert_eq!(prepared.luts[1].spec.width, prepared.luts[0].spec.width, "all layers share a layout");
+}
+
+#[test]
+fn every_film_method_renders_the_same_on_gpu_and_cpu() {
+    let scene = Scene::builtin();
+    for method in [FilmMethod::None, FilmMethod::Rgb3, FilmMethod::Spectral(Some(16))] {
+        let s = settings(96, 54, 1, method, Aov::Reflectance);
+        let (gpu, cpu) = (render_gpu(&scene, &s, 0.0), render_on_cpu(&scene, &s, 0.0));
+        let worst = gpu
+            .pixels
+            .iter()
+            .zip(&cpu.pixels)
+            .map(|(a, b)| (Vec3::from(*a) - Vec3::from(*b)).abs().max_element())
+            .fold(0.0, f32::max);
+        // f32 on the GPU against f64 on the CPU, then both stored as half floats.
+        assert!(worst < 2e-3, "{}: reflectance differs by {worst}", method.name());
+    }
+    let none = render_on_cpu(&scene, &settings(96, 54, 1, FilmMethod::None, Aov::Thickness), 0.0);
+    assert!(none.pixels.iter().all(|p| p[0] == 0.0), "no thickness field is evaluated for --film none");
 }

@@ -3,6 +3,7 @@
 //! inputs.
 
 use glam::Vec3;
+use thinfilm_bake::method::FilmMethod;
 use thinfilm_bake::{FilmStack, Illuminant, Spectrum};
 use thinfilm_render::gpu::SHADER_SOURCE;
 use thinfilm_render::noise::{self, NoiseFilm};
@@ -141,7 +142,6 @@ fn noise_matches_the_cpu_twin() {
 
 #[test]
 fn spectral_shader_matches_the_f64_core() {
-    let spectrum = Spectrum::reference(Illuminant::D65);
     let mut inputs = Vec::new();
     for i in 0..512 {
         inputs.push([spread(i, 0.618_033_988_7) * 2000.0, spread(i, 0.414_213_562_4), 1.33, 0.0]);
@@ -155,18 +155,25 @@ fn spectral_shader_matches_the_f64_core() {
             }
         }
     }
-    let got = run_wgsl("vec4<f32>(film_spectral(input.x, input.y, input.z), 0.0)", &inputs, Some(&spectrum));
-    let mut worst = 0.0f64;
-    for (input, rgb) in inputs.iter().zip(&got) {
-        let stack = FilmStack { eta_outer: 1.0, eta_film: input[2] as f64, eta_inner: 1.0 };
-        let want = spectrum.film_rgb(&stack, input[0] as f64, input[1] as f64);
-        for c in 0..3 {
-            assert!(rgb[c].is_finite(), "{input:?} gave {rgb:?}");
-            worst = worst.max((rgb[c] as f64 - want[c]).abs());
+    // The 1 nm reference, a coarse grid and the three-wavelength shortcut run the same shader code.
+    for method in [FilmMethod::Spectral(None), FilmMethod::Spectral(Some(16)), FilmMethod::Rgb3] {
+        let spectrum = method.spectrum(Illuminant::D65).unwrap();
+        let got =
+            run_wgsl("vec4<f32>(film_spectral(input.x, input.y, input.z), 0.0)", &inputs, Some(&spectrum));
+        let mut worst = 0.0f64;
+        for (input, rgb) in inputs.iter().zip(&got) {
+            let stack = FilmStack { eta_outer: 1.0, eta_film: input[2] as f64, eta_inner: 1.0 };
+            let want = spectrum.film_rgb(&stack, input[0] as f64, input[1] as f64);
+            for c in 0..3 {
+                assert!(rgb[c].is_finite(), "{} {input:?} gave {rgb:?}", method.name());
+                worst = worst.max((rgb[c] as f64 - want[c]).abs());
+            }
         }
+        eprintln!("{}: worst |f32 GPU - f64 core| {worst:e} over {} inputs", method.name(), inputs.len());
+        // f32 sums up to 471 terms with phases up to 1e5 rad, whose f32 rounding moves a fringe by
+        // ~1e-3 rad at d = 10^4 nm: a few 1e-4 of reflectance at worst (dE2000 ~ 0.1). Three
+        // monochromatic samples keep the fringe's full amplitude, so their rounding shows more.
+        let bound = if method == FilmMethod::Rgb3 { 2e-3 } else { 5e-4 };
+        assert!(worst < bound, "{}: worst difference {worst:e}", method.name());
     }
-    eprintln!("spectral film: worst |f32 GPU - f64 core| {worst:e} over {} inputs", inputs.len());
-    // f32 sums 471 terms with |weights| < 0.02 and phases up to 1e5 rad, whose f32 rounding moves
-    // a fringe by ~1e-3 rad at d = 10^4 nm: a few 1e-4 of reflectance at worst (dE2000 ~ 0.1).
-    assert!(worst < 5e-4, "worst difference {worst:e}");
 }

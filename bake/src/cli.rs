@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 use thinfilm_bake::accuracy::{self, Accuracy};
 use thinfilm_bake::lut::{Axis, Lut, LutSpec, Precision};
+use thinfilm_bake::method::{FilmMethod, CONSTANT_REFLECTANCE};
 use thinfilm_bake::{bake, lut_file, FilmStack, Illuminant, Spectrum, WavelengthGrid};
 
 #[derive(Parser)]
@@ -125,6 +126,10 @@ struct EvalArgs {
     /// Sample this LUT exactly as the renderer does, instead of the direct spectral sum.
     #[arg(long)]
     lut: Option<PathBuf>,
+    /// How to colour the film: spectral (the direct sum at --step), spectral:N (N wavelength
+    /// bins), rgb3 (Airy at three wavelengths as R, G, B), none (a constant), or lut (needs --lut).
+    #[arg(long)]
+    film: Option<FilmMethod>,
     #[command(flatten)]
     physics: Physics,
 }
@@ -253,9 +258,21 @@ fn report(path: &std::path::Path, lut: &Lut, error: &Accuracy) -> Result<()> {
 }
 
 fn eval(args: &EvalArgs) -> Result<()> {
-    let lut = args.lut.as_deref().map(lut_file::read_lut).transpose()?;
+    let method =
+        args.film.unwrap_or(if args.lut.is_some() { FilmMethod::Lut } else { FilmMethod::Spectral(None) });
+    let lut = match (method, &args.lut) {
+        (FilmMethod::Lut, Some(path)) => Some(lut_file::read_lut(path)?),
+        (FilmMethod::Lut, None) => bail!("--film lut needs --lut FILE"),
+        (_, Some(_)) => bail!("--lut is only read with --film lut"),
+        _ => None,
+    };
     let stack = args.physics.stack()?;
-    let spectrum = Spectrum::new(args.physics.illuminant, WavelengthGrid::Step(args.physics.step()?));
+    let spectrum = match method {
+        FilmMethod::Spectral(None) => {
+            Some(Spectrum::new(args.physics.illuminant, WavelengthGrid::Step(args.physics.step()?)))
+        }
+        other => other.spectrum(args.physics.illuminant),
+    };
     let stdin = std::io::stdin();
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for (n, line) in stdin.lock().lines().enumerate() {
@@ -270,9 +287,10 @@ fn eval(args: &EvalArgs) -> Result<()> {
         else {
             bail!("standard input line {}: '{line}': expected 'd_nm cos_theta' with d_nm >= 0 and cos_theta in [0, 1]", n + 1);
         };
-        let rgb = match &lut {
-            Some(lut) => lut.sample(d_nm as f32, cos_theta as f32).map(f64::from),
-            None => spectrum.film_rgb(&stack, d_nm, cos_theta).to_array(),
+        let rgb = match (&lut, &spectrum) {
+            (Some(lut), _) => lut.sample(d_nm as f32, cos_theta as f32).map(f64::from),
+            (None, Some(spectrum)) => spectrum.film_rgb(&stack, d_nm, cos_theta).to_array(),
+            (None, None) => [CONSTANT_REFLECTANCE as f64; 3],
         };
         writeln!(out, "{} {} {}", rgb[0], rgb[1], rgb[2])?;
     }

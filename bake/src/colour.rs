@@ -4,7 +4,7 @@ use glam::{DMat3, DVec3};
 use palette::color_difference::Ciede2000;
 
 /// ITU-R BT.709-6, Table 1, item 1.3: chromaticities (x, y) of the red, green and blue primaries.
-const REC709_PRIMARIES_XY: [[f64; 2]; 3] = [[0.64, 0.33], [0.30, 0.60], [0.15, 0.06]];
+pub const REC709_PRIMARIES_XY: [[f64; 2]; 3] = [[0.64, 0.33], [0.30, 0.60], [0.15, 0.06]];
 
 /// Linear Rec.709 RGB to XYZ, with the white scaled so that RGB (1, 1, 1) is `white_xyz` exactly
 /// (SMPTE RP 177-1993, Sec. 3.3): the columns are the primaries, each scaled by the factor that

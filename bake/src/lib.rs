@@ -11,6 +11,7 @@ pub mod colour;
 pub mod fresnel;
 pub mod lut;
 pub mod lut_file;
+pub mod method;
 pub mod spectral;
 
 pub use airy::{FilmAtAngle, FilmStack, Polarised};

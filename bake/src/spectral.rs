@@ -3,7 +3,7 @@
 
 use crate::airy::{FilmAtAngle, FilmStack};
 use crate::cie::{cmf_xyz, Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
-use crate::colour::{delta_e_2000, rec709_to_xyz, xyz_to_lab};
+use crate::colour::{delta_e_2000, rec709_to_xyz, xyz_to_lab, REC709_PRIMARIES_XY};
 use glam::{DMat3, DVec3};
 
 /// Where the spectrum is sampled.
@@ -67,6 +67,24 @@ impl Spectrum {
         Spectrum::new(illuminant, WavelengthGrid::Step(1.0))
     }
 
+    /// The classic three-wavelength shortcut: the film's monochromatic reflectance at one
+    /// wavelength per channel, taken as that channel. The wavelengths are the dominant wavelengths
+    /// of the Rec.709 primaries as seen from this illuminant's white (`dominant_wavelength`).
+    pub fn rgb3(illuminant: Illuminant) -> Self {
+        let reference = Spectrum::reference(illuminant);
+        let white = reference.white_xyz / reference.white_xyz.element_sum();
+        let samples = REC709_PRIMARIES_XY
+            .iter()
+            .enumerate()
+            .map(|(c, &xy)| SpectralSample {
+                lambda_nm: dominant_wavelength(xy, [white.x, white.y]),
+                bin_nm: 0.0,
+                rgb_weight: DVec3::from_array(std::array::from_fn(|i| (i == c) as u8 as f64)),
+            })
+            .collect();
+        Spectrum { samples, ..reference }
+    }
+
     /// Linear Rec.709 reflectance factor of the film: the direct spectral sum.
     pub fn film_rgb(&self, stack: &FilmStack, d_nm: f64, cos_theta_1: f64) -> DVec3 {
         self.film_rgb_at(&stack.at(cos_theta_1), d_nm)
@@ -86,5 +104,41 @@ impl Spectrum {
 
     pub fn delta_e(&self, rgb_1: DVec3, rgb_2: DVec3) -> f64 {
         delta_e_2000(self.lab(rgb_1), self.lab(rgb_2))
+    }
+}
+
+/// The wavelength whose spectral colour lies on the ray from `white_xy` through `xy` (CIE 15:2004,
+/// Sec. 9.1), found on the 1931 locus to 0.01 nm.
+pub fn dominant_wavelength(xy: [f64; 2], white_xy: [f64; 2]) -> f64 {
+    let direction = |p: [f64; 2]| (p[1] - white_xy[1]).atan2(p[0] - white_xy[0]);
+    let target = direction(xy);
+    let locus = |lambda: f64| {
+        let [x, y, z] = cmf_xyz(lambda);
+        [x / (x + y + z), y / (x + y + z)]
+    };
+    let steps = ((LAMBDA_MAX_NM - LAMBDA_MIN_NM) * 100.0) as usize;
+    (0..=steps)
+        .map(|i| LAMBDA_MIN_NM + i as f64 / 100.0)
+        .min_by(|&a, &b| {
+            let off = |l: f64| {
+                (direction(locus(l)) - target).sin().abs() + (1.0 - (direction(locus(l)) - target).cos())
+            };
+            off(a).total_cmp(&off(b))
+        })
+        .expect("a non-empty locus")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rec709_primaries_have_their_published_dominant_wavelengths() {
+        // The values usually quoted for the sRGB / Rec.709 primaries under D65: 611.3, 549.1, 464.3 nm.
+        let spectrum = Spectrum::rgb3(Illuminant::D65);
+        let lambdas: Vec<f64> = spectrum.samples.iter().map(|s| s.lambda_nm).collect();
+        for (got, want) in lambdas.iter().zip([611.3, 549.1, 464.3]) {
+            assert!((got - want).abs() < 0.2, "{lambdas:?}");
+        }
     }
 }

@@ -90,3 +90,20 @@ fn bad_flags_are_explained() {
         assert!(stderr.contains(want), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn eval_offers_every_film_method() {
+    use thinfilm_bake::method::FilmMethod;
+    for method in [FilmMethod::Spectral(Some(8)), FilmMethod::Rgb3] {
+        let out = bake_tool(&["eval", "--film", &method.name()], "250 0.7\n");
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let want = method.spectrum(Illuminant::D65).unwrap().film_rgb(&FilmStack::SOAP_BUBBLE, 250.0, 0.7);
+        assert_eq!(numbers(&out)[0][..], want.to_array()[..], "{}", method.name());
+    }
+    let out = bake_tool(&["eval", "--film", "none"], "250 0.7\n");
+    assert_eq!(numbers(&out)[0], vec![thinfilm_bake::method::CONSTANT_REFLECTANCE as f64; 3]);
+    let out = bake_tool(&["eval", "--film", "lut"], "250 0.7\n");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--film lut needs --lut FILE"));
+    let out = bake_tool(&["eval", "--film", "spectral:2"], "");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("spectral:N takes N in 3..=4096"));
+}

@@ -64,7 +64,9 @@ struct Args {
     /// auto (GPU when there is one), gpu, or cpu.
     #[arg(long, default_value = "auto")]
     backend: Backend,
-    /// Film colour: lut (the baked table) or spectral (direct spectral sum per pixel, the reference).
+    /// Film colour: lut (the baked table), spectral (direct 1 nm spectral sum per pixel: the
+    /// reference), spectral:N (N wavelength bins), rgb3 (Airy at three wavelengths as R, G, B),
+    /// or none (a constant colour and no thickness field: the cost floor).
     #[arg(long, default_value = "lut")]
     film: FilmMethod,
     /// LUT file for the films it matches; other films get a LUT baked at start-up.
@@ -176,10 +178,7 @@ pub fn run() -> Result<()> {
             settings.width,
             settings.height,
             settings.samples,
-            match settings.film {
-                FilmMethod::Lut => "lut",
-                FilmMethod::Spectral => "spectral",
-            },
+            settings.film.name(),
             memory_mib("VmRSS:"),
             memory_mib("VmHWM:")
         );

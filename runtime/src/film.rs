@@ -1,44 +1,19 @@
-//! How a film crossing gets its colour on the CPU: from the LUT (as the shader samples it) or from
-//! the direct f64 spectral sum (the reference).
+//! How a film crossing gets its colour, on the CPU: each method the renderer offers, the same as
+//! the shader computes it (`shaders/film_lut.wgsl`, `film_spectral.wgsl`).
 
 use glam::Vec3;
 use thinfilm_bake::lut::Lut;
+pub use thinfilm_bake::method::{FilmMethod, CONSTANT_REFLECTANCE};
 use thinfilm_bake::{FilmStack, Spectrum};
-
-/// What `--film` selects.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FilmMethod {
-    Lut,
-    Spectral,
-}
-
-impl FilmMethod {
-    /// The shader's `params.film_method`.
-    pub fn code(self) -> u32 {
-        match self {
-            FilmMethod::Lut => 0,
-            FilmMethod::Spectral => 1,
-        }
-    }
-}
-
-impl std::str::FromStr for FilmMethod {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "lut" => Ok(FilmMethod::Lut),
-            "spectral" => Ok(FilmMethod::Spectral),
-            _ => Err(format!("unknown film method '{s}' (expected lut or spectral)")),
-        }
-    }
-}
 
 /// The films of a scene, one per distinct film index ("layer"), ready to shade.
 pub enum FilmShading<'a> {
     /// One LUT per layer, all of one spec (they share the shader's texture array).
     Lut(&'a [Lut]),
-    /// One stack per layer, and the 1 nm spectral sum.
+    /// One stack per layer, and the wavelength samples to sum (f64, the reference).
     Spectral { stacks: Vec<FilmStack>, spectrum: Spectrum },
+    /// Every film the same colour.
+    Constant(Vec3),
 }
 
 impl FilmShading<'_> {
@@ -49,6 +24,12 @@ impl FilmShading<'_> {
             FilmShading::Spectral { stacks, spectrum } => {
                 spectrum.film_rgb(&stacks[layer as usize], d_nm as f64, cos_theta as f64).as_vec3()
             }
+            FilmShading::Constant(rgb) => *rgb,
         }
+    }
+
+    /// Whether shading needs the film's thickness (the constant colour does not).
+    pub fn needs_thickness(&self) -> bool {
+        !matches!(self, FilmShading::Constant(_))
     }
 }

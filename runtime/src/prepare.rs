@@ -4,7 +4,7 @@
 
 use crate::camera::View;
 use crate::env::{self, EnvError, EnvMap, EnvOptions};
-use crate::film::{FilmMethod, FilmShading};
+use crate::film::{FilmMethod, FilmShading, CONSTANT_REFLECTANCE};
 use crate::layout::{BubbleData, Params};
 use crate::scene::Scene;
 use crate::trace::Aov;
@@ -55,7 +55,7 @@ pub struct Prepared {
     pub luts: Vec<Lut>,
     /// The film stack of each layer.
     pub stacks: Vec<FilmStack>,
-    /// The 1 nm sum, for the spectral film method only.
+    /// The wavelength samples of the spectral and rgb3 methods.
     pub spectrum: Option<Spectrum>,
 }
 
@@ -105,14 +105,16 @@ impl Prepared {
             .collect::<Vec<_>>();
         let e = &scene.environment;
         let env = env::load(&e.source, &EnvOptions { rotation_deg: e.rotation_deg, intensity: e.intensity })?;
-        let (luts, spectrum) = match settings.film {
-            FilmMethod::Lut => (film_luts(scene, &stacks, settings.lut.as_ref())?, None),
-            // The shader still binds a LUT texture; a 2x2 placeholder costs nothing to make.
-            FilmMethod::Spectral => {
-                let spec = LutSpec { width: 2, height: 2, ..LutSpec::soap_default() };
-                (vec![Lut { spec, texels: vec![[0.0; 3]; 4] }], Some(Spectrum::reference(Illuminant::D65)))
-            }
+        // The shader binds a LUT texture whatever the method; a 2x2 placeholder costs nothing.
+        let placeholder = || {
+            let spec = LutSpec { width: 2, height: 2, ..LutSpec::soap_default() };
+            vec![Lut { spec, texels: vec![[0.0; 3]; 4] }]
         };
+        let luts = match settings.film {
+            FilmMethod::Lut => film_luts(scene, &stacks, settings.lut.as_ref())?,
+            _ => placeholder(),
+        };
+        let spectrum = settings.film.spectrum(Illuminant::D65);
         Ok(Prepared {
             view: View::new(&scene.camera, settings.width, settings.height),
             samples: settings.samples,
@@ -159,11 +161,12 @@ impl Prepared {
 
     /// The CPU path's film shading, matching the shader's.
     pub fn film_shading(&self) -> FilmShading<'_> {
-        match &self.spectrum {
-            Some(spectrum) => {
+        match (&self.spectrum, self.film) {
+            (Some(spectrum), _) => {
                 FilmShading::Spectral { stacks: self.stacks.clone(), spectrum: spectrum.clone() }
             }
-            None => FilmShading::Lut(&self.luts),
+            (None, FilmMethod::None) => FilmShading::Constant(glam::Vec3::splat(CONSTANT_REFLECTANCE)),
+            (None, _) => FilmShading::Lut(&self.luts),
         }
     }
 }

@@ -118,7 +118,7 @@ impl Tracer<'_> {
             drainage: b.drainage,
             seed: b.seed,
         };
-        let d_nm = thickness_nm(normal, &film, self.time);
+        let d_nm = if self.film.needs_thickness() { thickness_nm(normal, &film, self.time) } else { 0.0 };
         let reflectance = self.film.reflectance(b.film_layer, d_nm, cos_theta);
         let reflected = dir - normal * (2.0 * dir.dot(normal));
         Shaded { point, reflected, thickness_nm: d_nm, reflectance, spread_gain: 2.0 * footprint / b.radius }
