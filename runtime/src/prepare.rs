@@ -183,6 +183,10 @@ fn film_luts(scene: &Scene, stacks: &[FilmStack], lut: Option<&PathBuf>) -> Resu
     if needed_max > spec.thickness_nm.1 {
         spec.thickness_nm = (0.0, needed_max);
     }
+    if stacks.is_empty() {
+        // No bubbles: the shader still binds one layer.
+        return Ok(vec![on_hand]);
+    }
     Ok(stacks
         .iter()
         .map(|&stack| {
@@ -194,11 +198,5 @@ fn film_luts(scene: &Scene, stacks: &[FilmStack], lut: Option<&PathBuf>) -> Resu
                 bake::bake(&wanted, &|_| {})
             }
         })
-        .collect::<Vec<_>>())
-    .map(|mut luts: Vec<Lut>| {
-        if luts.is_empty() {
-            luts.push(on_hand);
-        }
-        luts
-    })
+        .collect())
 }
