@@ -64,14 +64,7 @@ fn test_main(@builtin(global_invocation_id) id: vec3<u32>) {{
         let mut p: thinfilm_render::layout::Params = bytemuck::Zeroable::zeroed();
         p.spectral_count = spectrum.samples.len() as u32;
         params = storage(bytemuck::bytes_of(&p), wgpu::BufferUsages::UNIFORM);
-        let data: Vec<[f32; 8]> = spectrum
-            .samples
-            .iter()
-            .map(|s| {
-                let w = s.rgb_weight.as_vec3();
-                [s.lambda_nm as f32, s.bin_nm as f32, 0.0, 0.0, w.x, w.y, w.z, 0.0]
-            })
-            .collect();
+        let data = thinfilm_render::gpu::spectral_sample_data(spectrum);
         samples = storage(bytemuck::cast_slice(&data), wgpu::BufferUsages::STORAGE);
         entries.push(wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() });
         entries.push(wgpu::BindGroupEntry { binding: 5, resource: samples.as_entire_binding() });
