@@ -7,6 +7,7 @@ use crate::prepare::Prepared;
 use bytemuck::{Pod, Zeroable};
 use std::sync::mpsc;
 use thinfilm_bake::lut::Precision;
+use thinfilm_bake::Spectrum;
 
 /// The shader, as the runtime loads it: the files are concatenated (WGSL declarations may come
 /// in any order).
@@ -107,11 +108,25 @@ impl Gpu {
 /// One wavelength sample of the spectral path (WGSL `SpectralSample`).
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-struct SpectralSampleData {
+pub struct SpectralSampleData {
     lambda_nm: f32,
     bin_nm: f32,
     pad: [f32; 2],
     rgb_weight: [f32; 4],
+}
+
+/// The shader's wavelength samples of a spectral sum.
+pub fn spectral_sample_data(spectrum: &Spectrum) -> Vec<SpectralSampleData> {
+    spectrum
+        .samples
+        .iter()
+        .map(|s| SpectralSampleData {
+            lambda_nm: s.lambda_nm as f32,
+            bin_nm: s.bin_nm as f32,
+            pad: [0.0; 2],
+            rgb_weight: s.rgb_weight.as_vec3().extend(0.0).to_array(),
+        })
+        .collect()
 }
 
 /// Everything on the device for one prepared scene; `render` draws a frame at a time.
@@ -157,17 +172,8 @@ impl<'g> GpuRenderer<'g> {
         }
         let bubbles =
             buffer(device, "bubbles", bytemuck::cast_slice(&bubble_data), wgpu::BufferUsages::STORAGE);
-        let spectral: Vec<SpectralSampleData> = match &prepared.spectrum {
-            Some(spectrum) => spectrum
-                .samples
-                .iter()
-                .map(|s| SpectralSampleData {
-                    lambda_nm: s.lambda_nm as f32,
-                    bin_nm: s.bin_nm as f32,
-                    pad: [0.0; 2],
-                    rgb_weight: s.rgb_weight.as_vec3().extend(0.0).to_array(),
-                })
-                .collect(),
+        let spectral = match &prepared.spectrum {
+            Some(spectrum) => spectral_sample_data(spectrum),
             None => vec![Zeroable::zeroed()],
         };
         let spectral =
