@@ -23,9 +23,12 @@ use thinfilm_render::trace::Aov;
         sum) and lets the rest through unbent. Runs headless on any GPU through wgpu, or on the CPU.\n\n\
         With no options it renders the built-in scene (three bubbles before a procedural sky) to \
         bubbles.png at 1280x720.",
-    allow_negative_numbers = true
+    allow_negative_numbers = true,
+    args_conflicts_with_subcommands = true
 )]
 struct Args {
+    #[command(subcommand)]
+    command: Option<Command>,
     /// Scene file (TOML, see scenes/example.toml); default: the built-in scene.
     #[arg(long)]
     scene: Option<PathBuf>,
@@ -81,6 +84,17 @@ struct Args {
     bench: bool,
 }
 
+#[derive(clap::Subcommand)]
+enum Command {
+    /// Measure run time against error for every film method (GPU and CPU cost per evaluation, GPU
+    /// ms per frame, dE2000 against the spectral reference) and write bench.csv and bench.md.
+    Bench {
+        /// Folder for bench.csv and bench.md.
+        #[arg(long, default_value = "docs")]
+        out_dir: PathBuf,
+    },
+}
+
 fn parse_frames(s: &str) -> Result<(u32, u32), String> {
     let number = |t: &str| t.trim().parse::<u32>().map_err(|_| format!("'{t}' is not a frame number"));
     let (start, end) = match s.split_once("..") {
@@ -102,6 +116,9 @@ fn frame_path(out: &Path, i: u32) -> PathBuf {
 
 pub fn run() -> Result<()> {
     let args = Args::parse();
+    if let Some(Command::Bench { out_dir }) = &args.command {
+        return film_bench(out_dir);
+    }
     thinfilm_render::frame::Format::of(&args.out)?;
     let mut scene = match &args.scene {
         Some(path) => Scene::load(path)?,
@@ -271,5 +288,19 @@ fn refuse_overwriting_inputs(args: &Args, scene: &Scene) -> Result<()> {
             }
         }
     }
+    Ok(())
+}
+
+fn film_bench(out_dir: &Path) -> Result<()> {
+    let gpu = Gpu::new()?;
+    eprintln!("film methods on {}", gpu.describe());
+    let rows = thinfilm_render::film_bench::run(&gpu, &Scene::builtin(), &|m| eprintln!("  {m}"))?;
+    let markdown = thinfilm_render::film_bench::markdown(&rows);
+    std::fs::create_dir_all(out_dir).with_context(|| out_dir.display().to_string())?;
+    for (name, text) in [("bench.csv", thinfilm_render::film_bench::csv(&rows)), ("bench.md", markdown.clone())] {
+        let path = out_dir.join(name);
+        thinfilm_bake::atomic_file::write_atomically(&path, text.as_bytes()).with_context(|| path.display().to_string())?;
+    }
+    println!("{markdown}\n(adapter: {}; wrote {})", gpu.describe(), out_dir.display());
     Ok(())
 }

@@ -17,6 +17,7 @@ pub const SHADER_SOURCE: &str = concat!(
     include_str!("../../shaders/env.wgsl"),
     include_str!("../../shaders/film_lut.wgsl"),
     include_str!("../../shaders/film_spectral.wgsl"),
+    include_str!("../../shaders/film_pass.wgsl"),
 );
 
 /// Pixels per workgroup side (`@workgroup_size(8, 8)` in trace.wgsl).
@@ -285,7 +286,7 @@ impl<'g> GpuRenderer<'g> {
     }
 }
 
-fn buffer(device: &wgpu::Device, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+pub(crate) fn buffer(device: &wgpu::Device, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
     use wgpu::util::DeviceExt;
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
 }
@@ -333,7 +334,7 @@ fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
 
 /// All films' LUTs as layers of one texture array, in the file's precision (read with
 /// `textureLoad`, so float LUTs need no filterable format).
-fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
+pub(crate) fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     let spec = prepared.luts[0].spec;
     let (format, texel_bytes) = match spec.precision {
         Precision::Half => (wgpu::TextureFormat::Rgba16Float, 8),

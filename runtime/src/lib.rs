@@ -5,6 +5,8 @@
 pub mod camera;
 pub mod env;
 pub mod film;
+pub mod film_bench;
+pub mod film_pass;
 pub mod frame;
 pub mod gpu;
 pub mod layout;
