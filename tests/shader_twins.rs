@@ -170,3 +170,25 @@ fn spectral_shader_matches_the_f64_core() {
         assert!(worst < bound, "{}: worst difference {worst:e}", method.name());
     }
 }
+
+#[test]
+fn the_film_only_pass_evaluates_the_film_methods() {
+    use thinfilm_render::film_pass::FilmPass;
+    use thinfilm_render::prepare::Prepared;
+    let points: Vec<[f32; 2]> =
+        (0..4096).map(|i| [spread(i, 0.618_033_988_7) * 2000.0, spread(i, 0.414_213_562_4)]).collect();
+    for method in [FilmMethod::Lut, FilmMethod::Spectral(Some(16))] {
+        let settings = thinfilm_tests::settings(8, 8, 1, method, thinfilm_render::trace::Aov::Beauty);
+        let prepared = Prepared::new(&thinfilm_render::scene::Scene::builtin(), &settings).unwrap();
+        let (_, got) = FilmPass::new(gpu(), &prepared, &points).unwrap().run().unwrap();
+        let film = prepared.film_shading();
+        let worst = points
+            .iter()
+            .zip(&got)
+            .map(|(p, g)| (film.reflectance(0, p[0], p[1]) - Vec3::new(g[0], g[1], g[2])).abs().max_element())
+            .fold(0.0, f32::max);
+        // The LUT is the same f32 arithmetic on both sides; the spectral sum is f32 against f64.
+        let bound = if method == FilmMethod::Lut { 1e-6 } else { 5e-4 };
+        assert!(worst < bound, "{}: the pass differs from the CPU by {worst}", method.name());
+    }
+}

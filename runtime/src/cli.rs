@@ -297,9 +297,12 @@ fn film_bench(out_dir: &Path) -> Result<()> {
     let rows = thinfilm_render::film_bench::run(&gpu, &Scene::builtin(), &|m| eprintln!("  {m}"))?;
     let markdown = thinfilm_render::film_bench::markdown(&rows);
     std::fs::create_dir_all(out_dir).with_context(|| out_dir.display().to_string())?;
-    for (name, text) in [("bench.csv", thinfilm_render::film_bench::csv(&rows)), ("bench.md", markdown.clone())] {
+    for (name, text) in
+        [("bench.csv", thinfilm_render::film_bench::csv(&rows)), ("bench.md", markdown.clone())]
+    {
         let path = out_dir.join(name);
-        thinfilm_bake::atomic_file::write_atomically(&path, text.as_bytes()).with_context(|| path.display().to_string())?;
+        thinfilm_bake::atomic_file::write_atomically(&path, text.as_bytes())
+            .with_context(|| path.display().to_string())?;
     }
     println!("{markdown}\n(adapter: {}; wrote {})", gpu.describe(), out_dir.display());
     Ok(())

@@ -51,13 +51,16 @@ fn points(n: usize) -> Vec<[f32; 2]> {
 
 /// The methods compared: each film method, and the LUT at several sizes and precisions.
 fn methods(dir: &std::path::Path) -> Result<Vec<(String, FilmMethod, Option<PathBuf>)>, BenchError> {
-    let mut list = vec![("none".to_string(), FilmMethod::None, None), ("rgb3".into(), FilmMethod::Rgb3, None)];
+    let mut list =
+        vec![("none".to_string(), FilmMethod::None, None), ("rgb3".into(), FilmMethod::Rgb3, None)];
     for n in [8, 16, 32, 81] {
         list.push((format!("spectral:{n}"), FilmMethod::Spectral(Some(n)), None));
     }
     list.push(("spectral (471)".into(), FilmMethod::Spectral(None), None));
     list.push(("lut 640x192 half (default)".into(), FilmMethod::Lut, None));
-    for (w, h, precision) in [(256, 64, Precision::Half), (1024, 256, Precision::Half), (2048, 512, Precision::Float)] {
+    for (w, h, precision) in
+        [(256, 64, Precision::Half), (1024, 256, Precision::Half), (2048, 512, Precision::Float)]
+    {
         let spec = LutSpec { width: w, height: h, precision, ..LutSpec::soap_default() };
         let path = dir.join(format!("lut_{w}x{h}_{}.exr", precision.name()));
         lut_file::write_lut(&path, &bake::bake(&spec, &|_| {}))?;
@@ -83,7 +86,10 @@ pub fn run(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Vec<Row>, Ben
         lut: lut.clone(),
     };
     let (aov_w, aov_h) = (320, 180);
-    let reference = render_cpu(&Prepared::new(scene, &settings(FilmMethod::Spectral(None), &None, aov_w, aov_h, Aov::Reflectance))?, 0.0);
+    let reference = render_cpu(
+        &Prepared::new(scene, &settings(FilmMethod::Spectral(None), &None, aov_w, aov_h, Aov::Reflectance))?,
+        0.0,
+    );
     let spectrum = Spectrum::reference(Illuminant::D65);
     let gpu_points = points(1 << 20);
     let mut rows = Vec::new();
@@ -105,7 +111,11 @@ pub fn run(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Vec<Row>, Ben
         );
         let pass = FilmPass::new(gpu, &prepared, &gpu_points)?;
         pass.run()?;
-        let gpu_ns = median((0..3).map(|_| pass.run().map(|(s, _)| s * 1e9 / gpu_points.len() as f64)).collect::<Result<_, _>>()?);
+        let gpu_ns = median(
+            (0..3)
+                .map(|_| pass.run().map(|(s, _)| s * 1e9 / gpu_points.len() as f64))
+                .collect::<Result<_, _>>()?,
+        );
         let mut frame_ms = [0.0; 2];
         for (k, (w, h)) in [(1280, 720), (1920, 1080)].into_iter().enumerate() {
             let prepared = Prepared::new(scene, &settings(method, &lut, w, h, Aov::Beauty))?;

@@ -32,7 +32,8 @@ impl<'g> FilmPass<'g> {
             cache: None,
         });
         let storage = wgpu::BufferUsages::STORAGE;
-        let params = buffer(device, "params", bytemuck::bytes_of(&prepared.params(0.0)), wgpu::BufferUsages::UNIFORM);
+        let params =
+            buffer(device, "params", bytemuck::bytes_of(&prepared.params(0.0)), wgpu::BufferUsages::UNIFORM);
         let bubbles = buffer(device, "bubbles", bytemuck::cast_slice(&prepared.bubbles[..1]), storage);
         let spectral = match &prepared.spectrum {
             Some(spectrum) => spectral_sample_data(spectrum),
@@ -67,7 +68,11 @@ impl<'g> FilmPass<'g> {
             wgpu::BindGroupEntry { binding: 7, resource: inputs.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 8, resource: outputs.as_entire_binding() },
         ];
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &layout, entries: &entries });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &layout,
+            entries: &entries,
+        });
         if let Some(error) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Wgpu(error.to_string()));
         }
@@ -94,7 +99,9 @@ impl<'g> FilmPass<'g> {
         let slice = self.readback.slice(..);
         slice.map_async(wgpu::MapMode::Read, |_| {});
         device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Wgpu(e.to_string()))?;
-        let values = bytemuck::cast_slice(&slice.get_mapped_range().map_err(|e| GpuError::Wgpu(e.to_string()))?).to_vec();
+        let values =
+            bytemuck::cast_slice(&slice.get_mapped_range().map_err(|e| GpuError::Wgpu(e.to_string()))?)
+                .to_vec();
         self.readback.unmap();
         Ok((seconds, values))
     }
