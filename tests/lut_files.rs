@@ -117,6 +117,12 @@ fn malformed_luts_are_rejected_with_their_reason() {
         size,
         "'banana' is not a number",
     );
+    case(
+        half_planes(&lut),
+        Some(&good.replace("cos_samples = 9", "cos_samples = 100000")),
+        size,
+        "100000 is outside 2..=16384",
+    );
     let mut planes = half_planes(&lut);
     planes.remove(1);
     case(planes, Some(&good), size, "channel G is missing");

@@ -29,7 +29,7 @@ use thinfilm_render::trace::Aov;
 struct Args {
     #[command(subcommand)]
     command: Option<Command>,
-    /// Scene file (TOML, see scenes/example.toml); default: the built-in scene.
+    /// Scene file (TOML, see runtime/scenes/example.toml); default: the built-in scene.
     #[arg(long)]
     scene: Option<PathBuf>,
     /// Environment: sky (built-in), color:R,G,B (uniform radiance), or an .exr/.hdr image.
@@ -210,7 +210,7 @@ pub fn run() -> Result<()> {
                 args.out.display(),
                 frame.width,
                 frame.height,
-                args.aov_name(),
+                args.aov.name(),
                 device
             );
         }
@@ -248,16 +248,6 @@ fn memory_mib(field: &str) -> String {
         line.split_whitespace().nth(1)?.parse::<f64>().ok()
     });
     kib.map_or_else(|| "n/a".to_string(), |k| format!("{:.1}", k / 1024.0))
-}
-
-impl Args {
-    fn aov_name(&self) -> &'static str {
-        match self.aov {
-            Aov::Beauty => "beauty",
-            Aov::Thickness => "thickness",
-            Aov::Reflectance => "reflectance",
-        }
-    }
 }
 
 /// An output path that names an input would destroy it: refused before any work.

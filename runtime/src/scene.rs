@@ -1,4 +1,4 @@
-//! Scenes: a camera, an environment and bubbles, read from TOML (see `scenes/example.toml`) or the
+//! Scenes: a camera, an environment and bubbles, read from TOML (see `runtime/scenes/example.toml`) or the
 //! built-in default. Every value is checked on load, and an error names the file and the field.
 
 use crate::env::{EnvError, EnvSource, Mapping};
@@ -283,12 +283,12 @@ mod tests {
     use super::*;
 
     fn example_text() -> String {
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/example.toml")).unwrap()
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/example.toml")).unwrap()
     }
 
     #[test]
     fn the_example_file_is_the_builtin_scene() {
-        let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/example.toml"));
+        let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/example.toml"));
         assert_eq!(Scene::load(path).unwrap(), Scene::builtin());
     }
 

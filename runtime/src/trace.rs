@@ -21,11 +21,18 @@ pub enum Aov {
 }
 
 impl Aov {
+    const ALL: [Aov; 3] = [Aov::Beauty, Aov::Thickness, Aov::Reflectance];
+
+    /// The shader's `params.aov`.
     pub fn code(self) -> u32 {
+        self as u32
+    }
+
+    pub fn name(self) -> &'static str {
         match self {
-            Aov::Beauty => 0,
-            Aov::Thickness => 1,
-            Aov::Reflectance => 2,
+            Aov::Beauty => "beauty",
+            Aov::Thickness => "thickness",
+            Aov::Reflectance => "reflectance",
         }
     }
 }
@@ -33,12 +40,10 @@ impl Aov {
 impl std::str::FromStr for Aov {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "beauty" => Ok(Aov::Beauty),
-            "thickness" => Ok(Aov::Thickness),
-            "reflectance" => Ok(Aov::Reflectance),
-            _ => Err(format!("unknown AOV '{s}' (expected beauty, thickness or reflectance)")),
-        }
+        Aov::ALL
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| format!("unknown AOV '{s}' (expected beauty, thickness or reflectance)"))
     }
 }
 

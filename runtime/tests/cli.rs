@@ -50,7 +50,7 @@ fn bad_input_is_refused_before_any_output() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("scene.toml");
     let example =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/example.toml")).unwrap();
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/example.toml")).unwrap();
     std::fs::write(&scene, example.replace("radius = 0.6", "radius = -1.0")).unwrap();
     let out = render(dir.path(), &["--scene", "scene.toml", "--out", "x.png"], &[]);
     assert!(!out.status.success());
