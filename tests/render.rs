@@ -271,3 +271,33 @@ fn every_film_method_renders_the_same_on_gpu_and_cpu() {
     let none = render_on_cpu(&scene, &settings(96, 54, 1, FilmMethod::None, Aov::Thickness), 0.0);
     assert!(none.pixels.iter().all(|p| p[0] == 0.0), "no thickness field is evaluated for --film none");
 }
+
+#[test]
+fn luts_baked_for_other_films_are_cached_between_runs() {
+    let cache = tempfile::tempdir().unwrap();
+    let mut scene = Scene::builtin();
+    scene.bubbles[2].film_ior = 1.4;
+    let s = thinfilm_render::prepare::Settings {
+        lut_cache: Some(cache.path().join("luts")),
+        ..settings(32, 18, 1, FilmMethod::Lut, Aov::Beauty)
+    };
+    let started = std::time::Instant::now();
+    let first = thinfilm_render::prepare::Prepared::new(&scene, &s).unwrap();
+    let cold = started.elapsed();
+    let files: Vec<_> = std::fs::read_dir(cache.path().join("luts")).unwrap().collect();
+    assert_eq!(files.len(), 1, "one LUT baked and kept");
+    let started = std::time::Instant::now();
+    let second = thinfilm_render::prepare::Prepared::new(&scene, &s).unwrap();
+    let warm = started.elapsed();
+    eprintln!("LUT cache: start-up {cold:?} cold, {warm:?} warm");
+    assert!(second.luts == first.luts, "the cached LUT is the baked one");
+    // A file that holds another spec is never used: it is baked over.
+    let path = files[0].as_ref().unwrap().path();
+    let other = thinfilm_bake::bake::bake(
+        &thinfilm_bake::lut::LutSpec { width: 4, height: 4, ..first.luts[1].spec },
+        &|_| {},
+    );
+    thinfilm_bake::lut_file::write_lut(&path, &other).unwrap();
+    let third = thinfilm_render::prepare::Prepared::new(&scene, &s).unwrap();
+    assert!(third.luts == first.luts);
+}

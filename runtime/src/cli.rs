@@ -72,7 +72,8 @@ struct Args {
     /// or none (a constant colour and no thickness field: the cost floor).
     #[arg(long, default_value = "lut")]
     film: FilmMethod,
-    /// LUT file for the films it matches; other films get a LUT baked at start-up.
+    /// LUT file for the films it matches; other films get a LUT baked at start-up, kept in
+    /// $THINFILM_CACHE_DIR (default ~/.cache/thinfilm) for the next run.
     #[arg(long)]
     lut: Option<PathBuf>,
     /// What to write: beauty, thickness (micrometres) or reflectance (first film's RGB factor).
@@ -149,6 +150,7 @@ pub fn run() -> Result<()> {
         film: args.film,
         aov: args.aov,
         lut: args.lut.clone(),
+        lut_cache: lut_cache_dir(),
     };
     let started = Instant::now();
     let gpu = match args.backend {
@@ -234,6 +236,15 @@ pub fn run() -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Where LUTs baked for films without one are kept: `$THINFILM_CACHE_DIR`, else the user's cache
+/// folder (`$XDG_CACHE_HOME/thinfilm` or `~/.cache/thinfilm`).
+fn lut_cache_dir() -> Option<PathBuf> {
+    let var = |name| std::env::var_os(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    var("THINFILM_CACHE_DIR")
+        .or_else(|| var("XDG_CACHE_HOME").map(|d| d.join("thinfilm")))
+        .or_else(|| var("HOME").map(|d| d.join(".cache").join("thinfilm")))
 }
 
 fn lap(since: &Instant) -> f64 {

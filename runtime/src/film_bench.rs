@@ -84,6 +84,7 @@ pub fn run(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Vec<Row>, Ben
         film,
         aov,
         lut: lut.clone(),
+        lut_cache: None,
     };
     let (aov_w, aov_h) = (320, 180);
     let reference = render_cpu(

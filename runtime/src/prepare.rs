@@ -25,6 +25,8 @@ pub struct Settings {
     pub film: FilmMethod,
     pub aov: Aov,
     pub lut: Option<PathBuf>,
+    /// Where LUTs baked for films without one are kept between runs (none: bake every time).
+    pub lut_cache: Option<PathBuf>,
 }
 
 /// Largest image side on any backend (a GPU may allow less; it is asked).
@@ -111,7 +113,7 @@ impl Prepared {
             vec![Lut { spec, texels: vec![[0.0; 3]; 4] }]
         };
         let luts = match settings.film {
-            FilmMethod::Lut => film_luts(scene, &stacks, settings.lut.as_ref())?,
+            FilmMethod::Lut => film_luts(scene, &stacks, settings)?,
             _ => placeholder(),
         };
         let spectrum = settings.film.spectrum(Illuminant::D65);
@@ -173,8 +175,8 @@ impl Prepared {
 
 /// One LUT per film stack, all of one spec: the given LUT or the built-in one where its film
 /// matches and its range covers the scene's films; otherwise baked now with the same layout.
-fn film_luts(scene: &Scene, stacks: &[FilmStack], lut: Option<&PathBuf>) -> Result<Vec<Lut>, PrepareError> {
-    let on_hand = match lut {
+fn film_luts(scene: &Scene, stacks: &[FilmStack], settings: &Settings) -> Result<Vec<Lut>, PrepareError> {
+    let on_hand = match &settings.lut {
         Some(path) => lut_file::read_lut(path)?,
         None => lut_file::decode(BUILTIN_LUT).expect("the built-in LUT is checked by its tests"),
     };
@@ -187,16 +189,43 @@ fn film_luts(scene: &Scene, stacks: &[FilmStack], lut: Option<&PathBuf>) -> Resu
         // No bubbles: the shader still binds one layer.
         return Ok(vec![on_hand]);
     }
-    Ok(stacks
+    stacks
         .iter()
         .map(|&stack| {
             let wanted = LutSpec { stack, ..spec };
             if on_hand.spec == wanted {
-                on_hand.clone()
+                Ok(on_hand.clone())
             } else {
-                eprintln!("thinfilm-render: baking a LUT for {wanted}");
-                bake::bake(&wanted, &|_| {})
+                baked_lut(&wanted, settings.lut_cache.as_deref())
             }
         })
-        .collect())
+        .collect()
+}
+
+/// A LUT baked for `spec`, from the cache when an earlier run baked it. The file name hashes the
+/// LUT's header text, which holds every parameter and the format version, and the file read back
+/// must carry exactly `spec`, so a stale or foreign file is baked over, never used.
+fn baked_lut(spec: &LutSpec, cache: Option<&std::path::Path>) -> Result<Lut, PrepareError> {
+    let path = cache.map(|dir| {
+        // FNV-1a: stable across runs and builds, unlike the standard library's seeded hasher.
+        let mut hash = 0xcbf2_9ce4_8422_2325u64;
+        for byte in lut_file::header_text(spec).bytes() {
+            hash = (hash ^ byte as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+        dir.join(format!("lut-{hash:016x}.exr"))
+    });
+    if let Some(lut) = path.as_ref().and_then(|p| lut_file::read_lut(p).ok()).filter(|l| l.spec == *spec) {
+        return Ok(lut);
+    }
+    eprintln!("thinfilm-render: baking a LUT for {spec}");
+    let lut = bake::bake(spec, &|_| {});
+    if let Some(path) = path {
+        // A cache that cannot be written only costs the next run a bake.
+        let written =
+            std::fs::create_dir_all(path.parent().expect("a file in the cache")).map_err(|e| e.to_string());
+        if let Err(e) = written.and_then(|_| lut_file::write_lut(&path, &lut).map_err(|e| e.to_string())) {
+            eprintln!("thinfilm-render: not caching the LUT: {e}");
+        }
+    }
+    Ok(lut)
 }
