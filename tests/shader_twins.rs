@@ -26,18 +26,7 @@ fn test_main(@builtin(global_invocation_id) id: vec3<u32>) {{
     test_outputs[id.x] = {expression};
 }}"
     );
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("test"),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("test"),
-        layout: None,
-        module: &module,
-        entry_point: Some("test_main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
+    let pipeline = thinfilm_render::gpu::compute_pipeline(device, &source, "test_main");
     let storage = |contents: &[u8], usage| {
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: None, contents, usage })
     };

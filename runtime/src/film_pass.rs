@@ -1,7 +1,7 @@
 //! The film-only GPU pass (`shaders/film_pass.wgsl`): evaluates a scene's film method at a list of
 //! (d, cos) pairs, timed, to measure the cost of each film method by itself.
 
-use crate::gpu::{buffer, spectral_sample_data, upload_luts, Gpu, GpuError, SHADER_SOURCE};
+use crate::gpu::{buffer, compute_pipeline, spectral_sample_data, upload_luts, Gpu, GpuError, SHADER_SOURCE};
 use crate::prepare::Prepared;
 use std::time::Instant;
 
@@ -19,18 +19,7 @@ impl<'g> FilmPass<'g> {
     pub fn new(gpu: &'g Gpu, prepared: &Prepared, points: &[[f32; 2]]) -> Result<Self, GpuError> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("film pass"),
-            source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("film pass"),
-            layout: None,
-            module: &module,
-            entry_point: Some("film_only"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline = compute_pipeline(device, SHADER_SOURCE, "film_only");
         let storage = wgpu::BufferUsages::STORAGE;
         let params =
             buffer(device, "params", bytemuck::bytes_of(&prepared.params(0.0)), wgpu::BufferUsages::UNIFORM);

@@ -147,18 +147,7 @@ impl<'g> GpuRenderer<'g> {
         gpu.check_limits(prepared)?;
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("trace"),
-            source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("trace"),
-            layout: None,
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline = compute_pipeline(device, SHADER_SOURCE, "main");
         let base = prepared.params(0.0);
         let params = buffer(
             device,
@@ -284,6 +273,23 @@ impl<'g> GpuRenderer<'g> {
         self.readback.unmap();
         Ok(Frame { width, height, pixels })
     }
+}
+
+/// A compute pipeline for `entry_point` of WGSL `source`, its bind group layout derived from what
+/// that entry point uses.
+pub fn compute_pipeline(device: &wgpu::Device, source: &str, entry_point: &str) -> wgpu::ComputePipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(entry_point),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(entry_point),
+        layout: None,
+        module: &module,
+        entry_point: Some(entry_point),
+        compilation_options: Default::default(),
+        cache: None,
+    })
 }
 
 pub(crate) fn buffer(
