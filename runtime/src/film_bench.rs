@@ -148,7 +148,12 @@ pub fn run(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Vec<Row>, Ben
     Ok(rows)
 }
 
-const HEADER: [&str; 8] = [
+/// Whether no other row is both cheaper per GPU evaluation and lower in max error.
+fn on_pareto_front(r: &Row, rows: &[Row]) -> bool {
+    !rows.iter().any(|o| o.gpu_ns < r.gpu_ns && o.error[2] < r.error[2])
+}
+
+const HEADER: [&str; 9] = [
     "method",
     "CPU ns/eval",
     "GPU ns/eval",
@@ -157,9 +162,10 @@ const HEADER: [&str; 8] = [
     "dE2000 mean",
     "p99",
     "max",
+    "Pareto front (GPU ns, max dE)",
 ];
 
-fn cells(r: &Row) -> [String; 8] {
+fn cells(r: &Row, rows: &[Row]) -> [String; 9] {
     [
         r.method.clone(),
         format!("{:.1}", r.cpu_ns),
@@ -169,13 +175,14 @@ fn cells(r: &Row) -> [String; 8] {
         format!("{:.3}", r.error[0]),
         format!("{:.3}", r.error[1]),
         format!("{:.3}", r.error[2]),
+        if on_pareto_front(r, rows) { "yes" } else { "" }.to_string(),
     ]
 }
 
 pub fn csv(rows: &[Row]) -> String {
     let mut out = HEADER.join(",") + "\n";
     for r in rows {
-        out += &(cells(r).join(",") + "\n");
+        out += &(cells(r, rows).join(",") + "\n");
     }
     out
 }
@@ -183,7 +190,23 @@ pub fn csv(rows: &[Row]) -> String {
 pub fn markdown(rows: &[Row]) -> String {
     let mut out = format!("| {} |\n|{}\n", HEADER.join(" | "), "---|".repeat(HEADER.len()));
     for r in rows {
-        out += &format!("| {} |\n", cells(r).join(" | "));
+        out += &format!("| {} |\n", cells(r, rows).join(" | "));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(gpu_ns: f64, max: f64) -> Row {
+        Row { method: String::new(), cpu_ns: 0.0, gpu_ns, frame_ms: [0.0; 2], error: [0.0, 0.0, max] }
+    }
+
+    #[test]
+    fn the_pareto_front_keeps_only_undominated_methods() {
+        let rows = [row(10.0, 1.0), row(20.0, 0.5), row(30.0, 0.7), row(5.0, 3.0)];
+        let front: Vec<bool> = rows.iter().map(|r| on_pareto_front(r, &rows)).collect();
+        assert_eq!(front, [true, true, false, true]);
+    }
 }
