@@ -197,15 +197,6 @@ impl AirySeries {
         self.a0
     }
 
-    /// Coherent reflectance at a single phase.
-    #[inline(always)]
-    pub fn at(&self, z: Complex64) -> f64 {
-        // Re[num / den] with one division.
-        let num = self.b * z;
-        let den = Complex64::ONE - self.q * z;
-        self.a0 + 2.0 * (num.re * den.re + num.im * den.im) / den.norm_sqr()
-    }
-
     /// The mean of R(delta) over the bin's phase interval (Eq. 8). Where the interval is narrow
     /// against the fringes, the point value R or the second-order Taylor form R + W^2 R'' / 24 is
     /// within TAYLOR_TOLERANCE and needs no logarithm; elsewhere the closed-form integral

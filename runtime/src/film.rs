@@ -11,7 +11,7 @@ pub enum FilmShading<'a> {
     /// One LUT per layer, all of one spec (they share the shader's texture array).
     Lut(&'a [Lut]),
     /// One stack per layer, and the wavelength samples to sum (f64, the reference).
-    Spectral { stacks: Vec<FilmStack>, spectrum: Spectrum },
+    Spectral { stacks: &'a [FilmStack], spectrum: &'a Spectrum },
     /// Every film the same colour.
     Constant(Vec3),
 }

@@ -164,9 +164,7 @@ impl Prepared {
     /// The CPU path's film shading, matching the shader's.
     pub fn film_shading(&self) -> FilmShading<'_> {
         match (&self.spectrum, self.film) {
-            (Some(spectrum), _) => {
-                FilmShading::Spectral { stacks: self.stacks.clone(), spectrum: spectrum.clone() }
-            }
+            (Some(spectrum), _) => FilmShading::Spectral { stacks: &self.stacks, spectrum },
             (None, FilmMethod::None) => FilmShading::Constant(glam::Vec3::splat(CONSTANT_REFLECTANCE)),
             (None, _) => FilmShading::Lut(&self.luts),
         }

@@ -108,6 +108,7 @@ fn a_ten_thousand_frame_animation_keeps_memory_flat() {
         bench_value(&stdout, "rss_mib")
     };
     let (short, long) = (rss("1000"), rss("10000"));
+    eprintln!("resident memory: {short} MiB after 1,000 frames, {long} MiB after 10,000");
     // A leak of one 16x9 half-float readback per frame would add 11 MiB over the extra 9,000 frames.
     assert!(long - short < 4.0, "resident memory {short} MiB after 1,000 frames, {long} MiB after 10,000");
 }
