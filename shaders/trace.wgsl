@@ -39,6 +39,10 @@ struct Params {
     lut_axes: vec2<u32>,
     lut_thickness_nm: vec2<f32>,
     lut_cos: vec2<f32>,
+    env_first_level: f32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 struct Bubble {
@@ -143,11 +147,12 @@ fn next_crossing(origin: vec3<f32>, dir: vec3<f32>, t_min: f32) -> Crossing {
     return best;
 }
 
-// Twin of `Tracer::env`.
+// Twin of `Tracer::env` (and of the level clamp in `EnvMap::sample`): levels are numbered as in
+// the full pyramid, of which the texture holds `env_first_level` on.
 fn env_lookup(dir: vec3<f32>, spread: f32) -> vec3<f32> {
     let level = log2(max(spread, 1e-8) / params.env_texel_angle);
-    return env_sample(env_texture, env_sampler, dir, clamp(level, 0.0, params.env_max_level),
-        params.env_rotation, params.env_scale);
+    let held = clamp(level, params.env_first_level, params.env_max_level) - params.env_first_level;
+    return env_sample(env_texture, env_sampler, dir, held, params.env_rotation, params.env_scale);
 }
 
 // Twin of `film::CONSTANT_REFLECTANCE`.

@@ -340,9 +340,14 @@ fn skipping_work_changes_no_pixel() {
     single.bubbles.truncate(1);
     for scene in [Scene::builtin(), single] {
         let on = settings(96, 54, 2, FilmMethod::Lut, Aov::Beauty);
-        let off = Settings { skips: Skips { tiles: false, bvh: false, reflections: false }, ..on.clone() };
+        let off = Settings {
+            skips: Skips { tiles: false, bvh: false, reflections: false, env_levels: false },
+            ..on.clone()
+        };
         let prepared = thinfilm_render::prepare::Prepared::new(&scene, &on).unwrap();
         assert!(prepared.tiles.uncovered.len() > 20, "the scene leaves tiles to skip");
+        // 54 rows over 40 degrees: a pixel spans about two texels of the 1024-wide sky.
+        assert_eq!(prepared.env.first_level, 1, "the sky's finest level is not uploaded");
         assert_eq!(prepared.reflection_tests, scene.bubbles.len() > 1);
         assert_eq!(render_gpu(&scene, &on, 0.5).pixels, render_gpu(&scene, &off, 0.5).pixels);
         assert_eq!(render_on_cpu(&scene, &on, 0.5).pixels, render_on_cpu(&scene, &off, 0.5).pixels);

@@ -115,6 +115,11 @@ pub struct EnvMap {
     /// cos and sin of the rotation: the shader gets these rather than the angle, so both paths
     /// rotate with identical numbers (see `env_rotate`).
     pub rotation_cos_sin: Vec2,
+    /// The full pyramid's index of `levels[0]`: more than 0 once [`EnvMap::keep_levels_for`] has
+    /// dropped levels no footprint reads. Lookups keep the full pyramid's numbering.
+    pub first_level: usize,
+    /// The angle one texel of the full pyramid's level 0 spans.
+    texel_angle: f32,
 }
 
 /// One mip level, laid out as the texture upload wants it.
@@ -230,14 +235,39 @@ impl EnvMap {
         }
 
         let (sin, cos) = options.rotation_deg.to_radians().sin_cos();
-        EnvMap { levels, scale: headroom * options.intensity, rotation_cos_sin: Vec2::new(cos, sin) }
+        let texel_angle = TAU / levels[0].width as f32;
+        EnvMap {
+            levels,
+            scale: headroom * options.intensity,
+            rotation_cos_sin: Vec2::new(cos, sin),
+            first_level: 0,
+            texel_angle,
+        }
+    }
+
+    /// Drops the levels finer than a lookup of `footprint` radians reads. No lookup is finer than
+    /// a pixel, so a map with more texels than the image has pixels across the view need not be
+    /// uploaded (or held) at full size. Every lookup samples exactly what it did before.
+    pub fn keep_levels_for(&mut self, footprint: f32) {
+        let finest = (footprint / self.texel_angle).log2().floor().max(0.0) as usize;
+        let drop = finest.saturating_sub(self.first_level).min(self.levels.len() - 1);
+        self.levels.drain(..drop);
+        self.first_level += drop;
+    }
+
+    /// The full pyramid's index of the coarsest level held.
+    pub fn max_level(&self) -> usize {
+        self.first_level + self.levels.len() - 1
     }
 
     /// The CPU twin of `env_sample` (trilinear `textureSampleLevel`, U repeats, V clamps), so the
     /// reference path sees the GPU's radiance.
     pub fn sample(&self, dir: Vec3, level: f32) -> Vec3 {
         let uv = dir_to_uv(self.rotate(dir));
-        let level = level.clamp(0.0, (self.levels.len() - 1) as f32);
+        // Exact for every level the clamp lets through: the first level is a small integer, and
+        // so is a multiple of the level's last place.
+        let first = self.first_level as f32;
+        let level = level.clamp(first, self.max_level() as f32) - first;
         let lower = level.floor();
         let fraction = level - lower;
         let fine = bilinear(&self.levels[lower as usize], uv);
@@ -250,10 +280,10 @@ impl EnvMap {
         filtered * self.scale
     }
 
-    /// The angle one base texel spans, so a footprint angle converts to a level as
-    /// `log2(footprint / texel_angle)`.
+    /// The angle one texel of the full pyramid's level 0 spans, so a footprint angle converts to
+    /// a level as `log2(footprint / texel_angle)`.
     pub fn texel_angle(&self) -> f32 {
-        TAU / self.levels[0].width as f32
+        self.texel_angle
     }
 
     /// Every lookup goes through this, so the rotation is defined in one place; twin of
@@ -691,6 +721,32 @@ mod tests {
             assert!((level_mean - mean).abs() < 1e-2, "{level_mean} vs {mean}");
             assert!(level.texels.iter().all(|t| t[1] == 1.0));
         }
+    }
+
+    #[test]
+    fn levels_finer_than_the_footprint_are_dropped_and_lookups_are_unchanged() {
+        let full = load(&EnvSource::Sky, &EnvOptions::default()).unwrap();
+        let texel = full.texel_angle();
+        let mut kept = full.clone();
+        kept.keep_levels_for(texel * 5.0);
+        // log2(5) = 2.3: levels 0 and 1 (1024 and 512 wide) are finer than any lookup.
+        assert_eq!(kept.first_level, 2);
+        assert_eq!((kept.levels[0].width, kept.levels.len()), (256, full.levels.len() - 2));
+        assert_eq!((kept.max_level(), kept.texel_angle()), (full.max_level(), texel));
+        for i in 0..500 {
+            let dir = uv_to_dir(Vec2::new((i as f32 * 0.618_034).fract(), (i as f32 * 0.414_214).fract()));
+            let level = (texel * (5.0 + i as f32 * 0.7) / texel).log2();
+            assert_eq!(kept.sample(dir, level), full.sample(dir, level), "dir {dir} level {level}");
+        }
+        // A footprint finer than the base texel, or a second call with a finer one, drops nothing.
+        kept.keep_levels_for(texel);
+        assert_eq!(kept.first_level, 2);
+        let mut sharp = full.clone();
+        sharp.keep_levels_for(texel * 0.3);
+        assert_eq!(sharp.levels.len(), full.levels.len());
+        // Far coarser than the whole map: the 1x1 level stays.
+        sharp.keep_levels_for(texel * 1e6);
+        assert_eq!((sharp.levels.len(), sharp.first_level), (1, full.max_level()));
     }
 
     #[test]

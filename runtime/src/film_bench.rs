@@ -311,6 +311,22 @@ fn skip_rows(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Vec<SkipRow
         with: frame_ms(gpu, scene, &hd)?,
     });
 
+    log("environment levels: all and only those read");
+    let thumbnail = settings(FilmMethod::Lut, 96, 54, Aov::Beauty);
+    let env_kib = |skips: Skips| -> Result<f64, BenchError> {
+        let prepared = Prepared::new(scene, &Settings { skips, ..thumbnail.clone() })?;
+        let texels: usize = prepared.env.levels.iter().map(|l| l.texels.len()).sum();
+        // Rgba16Float on the GPU.
+        Ok((texels * 8) as f64 / 1024.0)
+    };
+    rows.push(SkipRow {
+        skip: "only the environment levels a footprint reads",
+        case: "built-in 1024x512 sky, 96x54 thumbnail (a pixel spans 2 texels)".into(),
+        unit: "KiB of texels",
+        without: env_kib(Skips { env_levels: false, ..all })?,
+        with: env_kib(all)?,
+    });
+
     log("LUT cache: cold and warm start-up");
     let cache = tempfile::tempdir()?;
     let mut other_film = scene.clone();

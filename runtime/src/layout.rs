@@ -53,6 +53,10 @@ pub struct Params {
     pub lut_axes: [u32; 2],
     pub lut_thickness_nm: [f32; 2],
     pub lut_cos: [f32; 2],
+    /// The full pyramid's index of the first level uploaded (`EnvMap::first_level`).
+    pub env_first_level: f32,
+    /// WGSL pads the struct to 16-byte multiples.
+    pub _pad: [u32; 3],
 }
 
 #[cfg(test)]
@@ -82,9 +86,11 @@ mod tests {
     fn params_match_the_shader() {
         let (size, members) = shader_layout("Params");
         assert_eq!(size as usize, size_of::<Params>());
-        let rust = offsets!(Params: origin, tan_half_fov_y, forward, aspect, right, pixel_angle, up, time, width,
+        let mut rust = offsets!(Params: origin, tan_half_fov_y, forward, aspect, right, pixel_angle, up, time, width,
             height, samples, aov, node_count, env_max_level, env_scale, env_texel_angle, env_rotation,
-            tiles_x, spectral_count, lut_size, lut_axes, lut_thickness_nm, lut_cos);
+            tiles_x, spectral_count, lut_size, lut_axes, lut_thickness_nm, lut_cos, env_first_level);
+        let pad = offset_of!(Params, _pad) as u32;
+        rust.extend((0..3).map(|i| (format!("pad{i}"), pad + 4 * i)));
         assert_eq!(members, rust);
     }
 

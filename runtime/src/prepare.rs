@@ -41,11 +41,13 @@ pub struct Skips {
     pub bvh: bool,
     /// No tests against other bubbles along reflected rays when there is no other bubble.
     pub reflections: bool,
+    /// Hold and upload only the environment levels a pixel's footprint or a wider one reads.
+    pub env_levels: bool,
 }
 
 impl Default for Skips {
     fn default() -> Self {
-        Skips { tiles: true, bvh: true, reflections: true }
+        Skips { tiles: true, bvh: true, reflections: true, env_levels: true }
     }
 }
 
@@ -131,7 +133,14 @@ impl Prepared {
             })
             .collect::<Vec<_>>();
         let e = &scene.environment;
-        let env = env::load(&e.source, &EnvOptions { rotation_deg: e.rotation_deg, intensity: e.intensity })?;
+        let mut env =
+            env::load(&e.source, &EnvOptions { rotation_deg: e.rotation_deg, intensity: e.intensity })?;
+        let view = View::new(&scene.camera, settings.width, settings.height);
+        let skips = settings.skips;
+        // No lookup is finer than a pixel: primary rays spread by one, reflections by more.
+        if skips.env_levels {
+            env.keep_levels_for(view.pixel_angle());
+        }
         // The shader binds a LUT texture whatever the method; a 2x2 placeholder costs nothing.
         let placeholder = || {
             let spec = LutSpec { width: 2, height: 2, ..LutSpec::soap_default() };
@@ -142,8 +151,6 @@ impl Prepared {
             _ => placeholder(),
         };
         let spectrum = settings.film.spectrum(Illuminant::D65);
-        let view = View::new(&scene.camera, settings.width, settings.height);
-        let skips = settings.skips;
         Ok(Prepared {
             view,
             samples: settings.samples,
@@ -178,7 +185,7 @@ impl Prepared {
             samples: self.samples,
             aov: self.aov.code(),
             node_count: self.bvh.nodes.len() as u32,
-            env_max_level: (self.env.levels.len() - 1) as f32,
+            env_max_level: self.env.max_level() as f32,
             env_scale: self.env.scale,
             env_texel_angle: self.env.texel_angle(),
             env_rotation: self.env.rotation_cos_sin.to_array(),
@@ -188,6 +195,8 @@ impl Prepared {
             lut_axes: [spec.thickness_axis.code(), spec.cos_axis.code()],
             lut_thickness_nm: [spec.thickness_nm.0 as f32, spec.thickness_nm.1 as f32],
             lut_cos: [spec.cos_range.0 as f32, spec.cos_range.1 as f32],
+            env_first_level: self.env.first_level as f32,
+            _pad: [0; 3],
         }
     }
 
