@@ -108,18 +108,29 @@ fn noise_matches_the_cpu_twin() {
         }
     }
     let expression = "vec4<f32>(noise_thickness_nm(input.xyz, NoiseFilm(20.0, 1200.0, 1.7, 5u, 0.3, 0.4, 48.7), input.w), \
-        noise_gradient_3d(input.xyz * 5.0 + input.w), 0.0, 0.0)";
+        noise_gradient_3d(input.xyz * 5.0 + input.w), noise_value_3d(input.xyz * 5.0 - input.w).xz)";
     let gpu_values = run_wgsl(expression, &inputs, None);
-    let mut worst = (0.0f32, 0.0f32);
+    let mut worst = (0.0f32, 0.0f32, 0.0f32);
     for (input, got) in inputs.iter().zip(&gpu_values) {
         let p = Vec3::new(input[0], input[1], input[2]);
         let d = noise::thickness_nm(p, &film, input[3]);
         let n = noise::gradient_3d(p * 5.0 + input[3]);
-        worst = (worst.0.max((got[0] - d).abs()), worst.1.max((got[1] - n).abs()));
+        let v = noise::value_3d(p * 5.0 - input[3]);
+        let v_error = (got[2] - v.x).abs().max((got[3] - v.z).abs());
+        worst = (worst.0.max((got[0] - d).abs()), worst.1.max((got[1] - n).abs()), worst.2.max(v_error));
     }
-    eprintln!("noise: worst |GPU - CPU| thickness {} nm, gradient noise {}", worst.0, worst.1);
+    eprintln!(
+        "noise: worst |GPU - CPU| thickness {} nm, gradient noise {}, value noise {}",
+        worst.0, worst.1, worst.2
+    );
     // f32 twins with different exp and fused multiply-adds: well under a nanometre of film.
-    assert!(worst.0 < 0.05 && worst.1 < 1e-4, "thickness differs by {} nm, noise by {}", worst.0, worst.1);
+    assert!(
+        worst.0 < 0.05 && worst.1 < 1e-4 && worst.2 < 1e-4,
+        "thickness differs by {} nm, gradient noise by {}, value noise by {}",
+        worst.0,
+        worst.1,
+        worst.2
+    );
 }
 
 #[test]

@@ -1,41 +1,75 @@
 //! Film thickness over a bubble: the f32 twin of `shaders/noise.wgsl` (same operations, same
 //! order), so the CPU path shades the same film as the GPU. See that file for the model.
 
-use glam::{IVec3, UVec3, Vec3};
+use glam::{UVec3, Vec3};
 
-/// A random gradient per lattice cell; twin of `noise_gradient`, whose comment cites the hash.
-fn gradient(cell: IVec3) -> Vec3 {
-    let c = cell.as_uvec3();
-    let folded = c.x.wrapping_mul(73856093) ^ c.y.wrapping_mul(19349663) ^ c.z.wrapping_mul(83492791);
+/// Twin of `NOISE_FOLD`, whose comment cites the folding.
+const FOLD: UVec3 = UVec3::new(73856093, 19349663, 83492791);
+
+/// Three random integers in [0, 1023] for a lattice cell; twin of `noise_cell`, whose comment
+/// cites the hash.
+fn cell(folded: u32) -> Vec3 {
     let state = folded.wrapping_mul(747796405).wrapping_add(2891336453);
     let h = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277803737);
-    let bits = UVec3::new(h, h >> 11, h >> 22) & UVec3::splat(1023);
-    bits.as_vec3() * (2.0 / 1023.0) - 1.0
+    (UVec3::new(h, h >> 11, h >> 22) & UVec3::splat(1023)).as_vec3()
 }
+
+/// Twin of `NOISE_UNIT`: a cell's integers n map to `UNIT * n - 1` in [-1, 1].
+const UNIT: f32 = 2.0 / 1023.0;
 
 fn fade(t: f32) -> f32 {
     t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
 }
 
-fn lerp(a: f32, b: f32, t: f32) -> f32 {
+fn lerp<T: std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<f32, Output = T> + Copy>(
+    a: T,
+    b: T,
+    t: f32,
+) -> T {
     a + (b - a) * t
 }
 
-/// Perlin gradient noise with a quintic fade, roughly in [-1, 1].
-pub fn gradient_3d(p: Vec3) -> f32 {
+/// The lattice cell of `p`, its folded index, the position in it and the faded weights.
+fn lattice(p: Vec3) -> (u32, Vec3, Vec3) {
     let cell = p.floor();
     let f = p - cell;
-    let c = cell.as_ivec3();
-    let u = Vec3::new(fade(f.x), fade(f.y), fade(f.z));
-    let corner = |x: i32, y: i32, z: i32| {
-        let o = IVec3::new(x, y, z);
-        gradient(c + o).dot(f - o.as_vec3())
+    let c = cell.as_ivec3().as_uvec3();
+    let folded =
+        c.x.wrapping_mul(FOLD.x)
+            .wrapping_add(c.y.wrapping_mul(FOLD.y))
+            .wrapping_add(c.z.wrapping_mul(FOLD.z));
+    (folded, f, Vec3::new(fade(f.x), fade(f.y), fade(f.z)))
+}
+
+/// The folded index of the corner `o` of the cell `folded`.
+fn corner(folded: u32, o: UVec3) -> u32 {
+    folded.wrapping_add((o * FOLD).element_sum())
+}
+
+/// Perlin gradient noise with a quintic fade, roughly in [-1, 1]; twin of `noise_gradient_3d`.
+pub fn gradient_3d(p: Vec3) -> f32 {
+    let (c, f, u) = lattice(p);
+    let n = |x: u32, y: u32, z: u32| {
+        let o = UVec3::new(x, y, z);
+        cell(corner(c, o)).dot(f - o.as_vec3())
     };
-    let x00 = lerp(corner(0, 0, 0), corner(1, 0, 0), u.x);
-    let x10 = lerp(corner(0, 1, 0), corner(1, 1, 0), u.x);
-    let x01 = lerp(corner(0, 0, 1), corner(1, 0, 1), u.x);
-    let x11 = lerp(corner(0, 1, 1), corner(1, 1, 1), u.x);
-    lerp(lerp(x00, x10, u.y), lerp(x01, x11, u.y), u.z)
+    let x00 = lerp(n(0, 0, 0), n(1, 0, 0), u.x);
+    let x10 = lerp(n(0, 1, 0), n(1, 1, 0), u.x);
+    let x01 = lerp(n(0, 0, 1), n(1, 0, 1), u.x);
+    let x11 = lerp(n(0, 1, 1), n(1, 1, 1), u.x);
+    let sum = lerp(lerp(x00, x10, u.y), lerp(x01, x11, u.y), u.z);
+    UNIT * sum - (f - u).element_sum()
+}
+
+/// Value noise of three channels in [-1, 1]; twin of `noise_value_3d`.
+pub fn value_3d(p: Vec3) -> Vec3 {
+    let (c, _, u) = lattice(p);
+    let v = |x: u32, y: u32, z: u32| cell(corner(c, UVec3::new(x, y, z)));
+    let x00 = lerp(v(0, 0, 0), v(1, 0, 0), u.x);
+    let x10 = lerp(v(0, 1, 0), v(1, 1, 0), u.x);
+    let x01 = lerp(v(0, 0, 1), v(1, 0, 1), u.x);
+    let x11 = lerp(v(0, 1, 1), v(1, 1, 1), u.x);
+    UNIT * lerp(lerp(x00, x10, u.y), lerp(x01, x11, u.y), u.z) - Vec3::ONE
 }
 
 /// Fractal sum, lacunarity 2 and gain 1/2, normalised by the sum of the amplitudes.
@@ -63,6 +97,9 @@ pub struct NoiseFilm {
     pub seed: f32,
 }
 
+/// How far the warp displaces the fBm, in lattice cells; twin of `NOISE_WARP`, which says why.
+pub const WARP: f32 = 0.7;
+
 /// Seconds over which drainage thins a film by a factor e at full strength.
 pub const DRAIN_SECONDS: f32 = 30.0;
 
@@ -71,12 +108,8 @@ pub fn thickness_nm(p: Vec3, film: &NoiseFilm, time: f32) -> f32 {
     let flow = Vec3::new(film.seed, film.seed * 1.7 - film.speed * time, film.seed * 2.3);
     let q = p * film.scale + flow;
     let swirl = film.speed * time * 0.5;
-    let warp = Vec3::new(
-        gradient_3d(q + Vec3::new(5.2, 1.3, swirl)),
-        gradient_3d(q + Vec3::new(swirl, 9.2, 2.8)),
-        gradient_3d(q + Vec3::new(3.7, swirl, 6.1)),
-    );
-    let n = (0.5 + 0.5 * fbm(q + 1.5 * warp, film.octaves) * 1.6).clamp(0.0, 1.0);
+    let warp = value_3d(q + Vec3::new(5.2, 1.3, swirl));
+    let n = (0.5 + 0.5 * fbm(q + WARP * warp, film.octaves) * 1.6).clamp(0.0, 1.0);
     let drain = (1.0 - film.drainage * 0.5 * (1.0 + p.y)) * (-film.drainage * time / DRAIN_SECONDS).exp();
     film.thickness_min_nm + (film.thickness_max_nm - film.thickness_min_nm) * n * drain
 }
@@ -95,6 +128,22 @@ mod tests {
             drainage: 0.5,
             seed: 3.0,
         }
+    }
+
+    #[test]
+    fn value_noise_spans_minus_one_to_one_and_hits_the_cell_values() {
+        let mut extremes = (0.0f32, 0.0f32);
+        for i in 0..20_000 {
+            let p = Vec3::new(i as f32 * 0.137, i as f32 * -0.291, i as f32 * 0.053);
+            let v = value_3d(p);
+            assert!(v.abs().max_element() <= 1.0, "{p}: {v}");
+            extremes = (extremes.0.min(v.min_element()), extremes.1.max(v.max_element()));
+        }
+        assert!(extremes.0 < -0.9 && extremes.1 > 0.9, "{extremes:?}");
+        // At a lattice point the fade weights are 0: exactly that cell's numbers.
+        let at = Vec3::new(3.0, -2.0, 7.0);
+        let c = lattice(at).0;
+        assert_eq!(value_3d(at), UNIT * cell(c) - Vec3::ONE);
     }
 
     #[test]
