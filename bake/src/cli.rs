@@ -101,7 +101,7 @@ struct BakeArgs {
     #[arg(long, default_value = "0..2000", value_parser = parse_range)]
     thickness: (f64, f64),
     /// Table size as WxH: W thickness samples by H cos(theta) samples.
-    #[arg(long, default_value = "640x192", value_parser = parse_size, conflicts_with = "max_error")]
+    #[arg(long, default_value = "1024x256", value_parser = parse_size, conflicts_with = "max_error")]
     size: (usize, usize),
     /// Texel precision in the file: half or float.
     #[arg(long, default_value = "half")]

@@ -146,8 +146,8 @@ impl LutSpec {
     /// The default soap-film table: its size and axes are chosen by the measurements in the README.
     pub fn soap_default() -> Self {
         LutSpec {
-            width: 640,
-            height: 192,
+            width: 1024,
+            height: 256,
             thickness_nm: (0.0, 2000.0),
             thickness_axis: Axis::Sqrt,
             cos_range: (0.0, 1.0),

@@ -40,7 +40,7 @@ static FONT_BYTES: &[u8] = include_bytes!("../data/fonts/DejaVuSans.ttf");
 /// One benchmarked configuration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotPoint {
-    /// Shown beside the marker, e.g. "lut 640x192 half (default)" or "spectral:81".
+    /// Shown beside the marker, e.g. "lut 1024x256 half (default)" or "spectral:81".
     pub label: String,
     /// GPU time per film evaluation, in nanoseconds (x, log scale).
     pub ns_per_eval: f64,

@@ -90,14 +90,20 @@ fn methods(dir: &Path) -> Result<Vec<(String, FilmMethod, Option<PathBuf>)>, Ben
     }
     list.push(("spectral (471)".into(), FilmMethod::Spectral(None), None));
     list.push(("belcour".into(), FilmMethod::Belcour, None));
-    list.push(("lut 640x192 half (default)".into(), FilmMethod::Lut, None));
+    let default = LutSpec::soap_default();
+    let name = |w: usize, h: usize, p: Precision| format!("lut {w}x{h} {}", p.name());
+    list.push((
+        format!("{} (default)", name(default.width, default.height, default.precision)),
+        FilmMethod::Lut,
+        None,
+    ));
     for (w, h, precision) in
-        [(256, 64, Precision::Half), (1024, 256, Precision::Half), (2048, 512, Precision::Float)]
+        [(256, 64, Precision::Half), (640, 192, Precision::Half), (2048, 512, Precision::Float)]
     {
         let spec = LutSpec { width: w, height: h, precision, ..LutSpec::soap_default() };
         let path = dir.join(format!("lut_{w}x{h}_{}.exr", precision.name()));
         lut_file::write_lut(&path, &bake_quietly(&spec))?;
-        list.push((format!("lut {w}x{h} {}", precision.name()), FilmMethod::Lut, Some(path)));
+        list.push((name(w, h, precision), FilmMethod::Lut, Some(path)));
     }
     Ok(list)
 }
