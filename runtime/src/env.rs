@@ -735,7 +735,7 @@ mod tests {
         assert_eq!((kept.max_level(), kept.texel_angle()), (full.max_level(), texel));
         for i in 0..500 {
             let dir = uv_to_dir(Vec2::new((i as f32 * 0.618_034).fract(), (i as f32 * 0.414_214).fract()));
-            let level = (texel * (5.0 + i as f32 * 0.7) / texel).log2();
+            let level = (5.0 + i as f32 * 0.7).log2();
             assert_eq!(kept.sample(dir, level), full.sample(dir, level), "dir {dir} level {level}");
         }
         // A footprint finer than the base texel, or a second call with a finer one, drops nothing.
