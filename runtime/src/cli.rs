@@ -81,7 +81,8 @@ struct Args {
     #[arg(long, default_value = "beauty")]
     aov: Aov,
     /// Benchmark: render the frames (--frames, default 100) without writing images, then print
-    /// start-up times and one line of key=value results (median and p95 ms per frame, ...).
+    /// start-up times and one line of key=value results (median and p95 ms per frame, resident
+    /// memory after the first tenth of the frames and at the end, ...).
     #[arg(long)]
     bench: bool,
 }
@@ -183,16 +184,23 @@ pub fn run() -> Result<()> {
         );
         let (start, end) = args.frames.unwrap_or((0, 100));
         let mut times = Vec::with_capacity((end - start) as usize);
+        // Memory after the first tenth of the frames, from the same process: start-up memory
+        // differs between processes (a cold driver shader cache adds 20 MiB), so only growth
+        // within one run shows a leak.
+        let mut warm_rss = memory_mib("VmRSS:");
         for i in start..end {
             let t = Instant::now();
             renderer.render(&prepared, args.time + i as f32 / args.fps)?;
             times.push(lap(&t));
+            if i + 1 == start + (end - start).div_ceil(10) {
+                warm_rss = memory_mib("VmRSS:");
+            }
         }
         times.sort_by(f64::total_cmp);
         let pick = |q: f64| times[((times.len() as f64 * q).ceil() as usize).clamp(1, times.len()) - 1];
         println!(
             "bench median_ms={:.3} p95_ms={:.3} frames={} backend={} adapter=\"{device}\" width={} height={} \
-             samples={} film={} rss_mib={} peak_rss_mib={}",
+             samples={} film={} warm_rss_mib={} rss_mib={} peak_rss_mib={}",
             pick(0.5),
             pick(0.95),
             times.len(),
@@ -201,6 +209,7 @@ pub fn run() -> Result<()> {
             settings.height,
             settings.samples,
             settings.film.name(),
+            warm_rss,
             memory_mib("VmRSS:"),
             memory_mib("VmHWM:")
         );

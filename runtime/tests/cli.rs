@@ -99,16 +99,14 @@ fn bench_value(stdout: &str, key: &str) -> f64 {
 #[test]
 fn a_ten_thousand_frame_animation_keeps_memory_flat() {
     let dir = tempfile::tempdir().unwrap();
-    let rss = |frames: &str| {
-        let args = ["--bench", "--frames", frames, "--width", "16", "--height", "9", "--samples", "1"];
-        let out = render(dir.path(), &args, &[]);
-        assert!(out.status.success(), "{}", text(&out.stderr));
-        let stdout = text(&out.stdout);
-        assert_eq!(bench_value(&stdout, "frames"), frames.parse::<f64>().unwrap());
-        bench_value(&stdout, "rss_mib")
-    };
-    let (short, long) = (rss("1000"), rss("10000"));
-    eprintln!("resident memory: {short} MiB after 1,000 frames, {long} MiB after 10,000");
-    // A leak of one 16x9 half-float readback per frame would add 11 MiB over the extra 9,000 frames.
-    assert!(long - short < 4.0, "resident memory {short} MiB after 1,000 frames, {long} MiB after 10,000");
+    let args = ["--bench", "--frames", "10000", "--width", "16", "--height", "9", "--samples", "1"];
+    let out = render(dir.path(), &args, &[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert_eq!(bench_value(&stdout, "frames"), 10000.0);
+    let (warm, end) = (bench_value(&stdout, "warm_rss_mib"), bench_value(&stdout, "rss_mib"));
+    eprintln!("resident memory: {warm} MiB after 1,000 frames, {end} MiB after 10,000");
+    // A leak of 1,152 bytes a frame (one 16x9 half-float readback), put in to check this test,
+    // added 4.9 MiB over the last 9,000 frames; without it the growth was 0.3 MiB.
+    assert!(end - warm < 4.0, "resident memory {warm} MiB after 1,000 frames, {end} MiB after 10,000");
 }
