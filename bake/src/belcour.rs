@@ -104,10 +104,9 @@ pub fn sensitivity(opd_nm: f64, shift: f64) -> DVec3 {
 /// separately and then averaged. In f64; the shader's f32 twin is `film_belcour`.
 pub fn belcour_rgb(stack: &FilmStack, d_nm: f64, cos_theta_1: f64) -> DVec3 {
     let FilmStack { eta_outer: eta_1, eta_film: eta_2, eta_inner: eta_3 } = *stack;
-    let cos_1 = Complex64::new(cos_theta_1, 0.0);
-    let cos_3 = cos_theta_in(eta_1, cos_theta_1, eta_3);
     let bare = || {
-        let (r13_s, r13_p) = fresnel_r(eta_1, cos_1, eta_3, cos_3);
+        let cos_3 = cos_theta_in(eta_1, cos_theta_1, eta_3);
+        let (r13_s, r13_p) = fresnel_r(eta_1, Complex64::new(cos_theta_1, 0.0), eta_3, cos_3);
         DVec3::splat(0.5 * (r13_s.norm_sqr() + r13_p.norm_sqr()))
     };
     // The degenerate points of Eq. 9: no film, and grazing light, which any film reflects whole.
@@ -117,22 +116,33 @@ pub fn belcour_rgb(stack: &FilmStack, d_nm: f64, cos_theta_1: f64) -> DVec3 {
     if cos_theta_1 <= 0.0 {
         return DVec3::ONE;
     }
-    let cos_2 = cos_theta_in(eta_1, cos_theta_1, eta_2);
-    if cos_2.im != 0.0 {
+    let Some(([s, p], cos_theta_2)) = harmonics(stack, cos_theta_1) else {
         // Total internal reflection into the film: the paper takes R12 = 1, so T121 = 0 and every
         // term but R12 vanishes. (The Airy sum would let a thin evanescent film leak: Eq. 9.)
         return DVec3::ONE;
-    }
-    let (r12_s, r12_p) = fresnel_r(eta_1, cos_1, eta_2, cos_2);
-    let (r23_s, r23_p) = fresnel_r(eta_2, cos_2, eta_3, cos_3);
+    };
     // Eq. 15: the optical path difference of one round trip in the film.
-    let opd_nm = 2.0 * eta_2 * d_nm * cos_2.re;
-    let (s, p) = (Harmonics::new(r12_s, r23_s), Harmonics::new(r12_p, r23_p));
+    let opd_nm = 2.0 * eta_2 * d_nm * cos_theta_2;
     // Eq. 18: the constant term, the incoherent sum, integrates to the white itself, RGB (1, 1, 1)
     // (the paper's code weights it by the fit's S(0, 0), within 0.08 % of that), the harmonics
     // through the sensitivities; unpolarised light reflects the mean of s and p.
     let harmonics_xyz = 0.5 * (s.integrated(opd_nm) + p.integrated(opd_nm));
     DVec3::splat(0.5 * (s.c0 + p.c0)) + xyz_to_rec709_e() * harmonics_xyz
+}
+
+/// The s and p coefficients of Eq. 14 for light at `cos_theta_1` on `stack`, with the film's real
+/// cos(theta_2); none when the film is evanescent (total internal reflection into it).
+fn harmonics(stack: &FilmStack, cos_theta_1: f64) -> Option<([Harmonics; 2], f64)> {
+    let FilmStack { eta_outer: eta_1, eta_film: eta_2, eta_inner: eta_3 } = *stack;
+    let cos_1 = Complex64::new(cos_theta_1, 0.0);
+    let cos_2 = cos_theta_in(eta_1, cos_theta_1, eta_2);
+    if cos_2.im != 0.0 {
+        return None;
+    }
+    let cos_3 = cos_theta_in(eta_1, cos_theta_1, eta_3);
+    let (r12_s, r12_p) = fresnel_r(eta_1, cos_1, eta_2, cos_2);
+    let (r23_s, r23_p) = fresnel_r(eta_2, cos_2, eta_3, cos_3);
+    Some(([Harmonics::new(r12_s, r23_s), Harmonics::new(r12_p, r23_p)], cos_2.re))
 }
 
 /// The Fourier coefficients of one polarisation's Airy reflectance (Eq. 14), in the paper's names.
@@ -216,15 +226,6 @@ mod tests {
         (0..=150).flat_map(|i| (0..=18).map(move |j| (10.0 * i as f64, 0.1 + 0.05 * j as f64)))
     }
 
-    fn harmonics(stack: &FilmStack, cos_theta_1: f64) -> [Harmonics; 2] {
-        let cos_1 = Complex64::new(cos_theta_1, 0.0);
-        let cos_2 = cos_theta_in(stack.eta_outer, cos_theta_1, stack.eta_film);
-        let cos_3 = cos_theta_in(stack.eta_outer, cos_theta_1, stack.eta_inner);
-        let (r12_s, r12_p) = fresnel_r(stack.eta_outer, cos_1, stack.eta_film, cos_2);
-        let (r23_s, r23_p) = fresnel_r(stack.eta_film, cos_2, stack.eta_inner, cos_3);
-        [Harmonics::new(r12_s, r23_s), Harmonics::new(r12_p, r23_p)]
-    }
-
     /// How far from the exact integral the method may land, in XYZ: the fit's error in each of
     /// the HARMONICS harmonics it sums, and the harmonics it leaves out, each at most 2 |C_m| times
     /// the white (the transform of a positive function is largest at D = 0).
@@ -235,7 +236,7 @@ mod tests {
             let left_out = 2.0 * h.c1.abs() * h.r123.powi(HARMONICS as i32) / (1.0 - h.r123);
             kept * FIT_ERROR + left_out * white
         };
-        let [s, p] = harmonics(stack, cos_theta_1);
+        let ([s, p], _) = harmonics(stack, cos_theta_1).expect("a propagating film");
         0.5 * (per_polarisation(&s) + per_polarisation(&p)) + REFERENCE_ERROR
     }
 
@@ -301,12 +302,8 @@ mod tests {
         // phi (0 or pi for most films, anything under total reflection at the inner face).
         for stack in STACKS {
             for cos in [0.05, 0.2, 0.5, 0.8, 1.0] {
+                let Some(([s, p], cos_2)) = harmonics(&stack, cos) else { continue };
                 let film = stack.at(cos);
-                if film.propagating().is_none() {
-                    continue;
-                }
-                let cos_2 = cos_theta_in(stack.eta_outer, cos, stack.eta_film).re;
-                let [s, p] = harmonics(&stack, cos);
                 for (d, lambda) in [(10.0, 380.0), (250.0, 555.0), (1234.0, 700.0)] {
                     let delta = 2.0 * PI * 2.0 * stack.eta_film * d * cos_2 / lambda;
                     let series = |h: &Harmonics| {
