@@ -43,7 +43,7 @@ impl<'g> FilmPass<'g> {
         let (outputs, readback) = output_and_readback(device, "film outputs", size);
         let bind_group = bind_group(
             device,
-            &pipeline,
+            &pipeline.get_bind_group_layout(0),
             [
                 (0, params.as_entire_binding()),
                 (1, bubbles.as_entire_binding()),
@@ -76,8 +76,7 @@ impl<'g> FilmPass<'g> {
         let mut encoder = device.create_command_encoder(&Default::default());
         encoder.copy_buffer_to_buffer(&self.outputs, 0, &self.readback, 0, self.count as u64 * 16);
         queue.submit([encoder.finish()]);
-        let values = bytemuck::cast_slice(&read_buffer(self.gpu, &self.readback)?).to_vec();
-        self.readback.unmap();
+        let values = read_buffer(self.gpu, &self.readback, |bytes| bytemuck::cast_slice(bytes).to_vec())?;
         Ok((seconds, values))
     }
 }

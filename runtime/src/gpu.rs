@@ -171,11 +171,12 @@ impl<'g> GpuRenderer<'g> {
         );
         let storage = wgpu::BufferUsages::STORAGE;
         // A storage binding cannot be empty: an empty list binds one unused entry.
-        let nonempty =
-            |bytes: &[u8], unit: usize| if bytes.is_empty() { vec![0; unit] } else { bytes.to_vec() };
-        let bubbles =
-            buffer(device, "bubbles", &nonempty(bytemuck::cast_slice(&prepared.bubbles), 64), storage);
-        let nodes = buffer(device, "bvh", &nonempty(bytemuck::cast_slice(&prepared.bvh.nodes), 32), storage);
+        fn nonempty<T: bytemuck::Pod + Zeroable>(list: &[T]) -> Vec<u8> {
+            let list = if list.is_empty() { &[T::zeroed()] } else { list };
+            bytemuck::cast_slice(list).to_vec()
+        }
+        let bubbles = buffer(device, "bubbles", &nonempty(&prepared.bubbles), storage);
+        let nodes = buffer(device, "bvh", &nonempty(&prepared.bvh.nodes), storage);
         let spectral = match &prepared.spectrum {
             Some(spectrum) => spectral_sample_data(spectrum),
             None => vec![Zeroable::zeroed()],
@@ -229,12 +230,7 @@ impl<'g> GpuRenderer<'g> {
                 (7, tiles.as_entire_binding()),
                 (8, nodes.as_entire_binding()),
             ];
-            let entries = resources.map(|(binding, resource)| wgpu::BindGroupEntry { binding, resource });
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(entry_point),
-                layout: &layout.0,
-                entries: &entries,
-            });
+            let bind_group = bind_group(device, &layout.0, resources);
             passes.push(TilePass { pipeline, bind_group, groups });
         }
         if let Some(error) = pollster::block_on(scope.pop()) {
@@ -259,15 +255,15 @@ impl<'g> GpuRenderer<'g> {
         }
         encoder.copy_buffer_to_buffer(&self.output, 0, &self.readback, 0, None);
         queue.submit([encoder.finish()]);
-        let bytes = read_buffer(self.gpu, &self.readback)?;
-        let pixels = if self.half {
-            let halves: &[half::f16] = bytemuck::cast_slice(&bytes);
-            halves.chunks(4).map(|p| [p[0].to_f32(), p[1].to_f32(), p[2].to_f32()]).collect()
-        } else {
-            let floats: &[f32] = bytemuck::cast_slice(&bytes);
-            floats.chunks(4).map(|p| [p[0], p[1], p[2]]).collect()
-        };
-        self.readback.unmap();
+        let pixels = read_buffer(self.gpu, &self.readback, |bytes| {
+            if self.half {
+                let halves: &[half::f16] = bytemuck::cast_slice(bytes);
+                halves.chunks(4).map(|p| [p[0].to_f32(), p[1].to_f32(), p[2].to_f32()]).collect()
+            } else {
+                let floats: &[f32] = bytemuck::cast_slice(bytes);
+                floats.chunks(4).map(|p| [p[0], p[1], p[2]]).collect()
+            }
+        })?;
         Ok(Frame { width, height, pixels })
     }
 }
@@ -307,8 +303,13 @@ pub(crate) fn output_and_readback(
     (make(label, U::STORAGE | U::COPY_SRC), make(&format!("{label} readback"), U::MAP_READ | U::COPY_DST))
 }
 
-/// Waits for the GPU and maps `buffer` (whose copy was submitted) for reading; the caller unmaps.
-pub(crate) fn read_buffer(gpu: &Gpu, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+/// Waits for the GPU, maps `buffer` (whose copy was submitted), returns what `read` makes of its
+/// bytes, and unmaps it.
+pub(crate) fn read_buffer<T>(
+    gpu: &Gpu,
+    buffer: &wgpu::Buffer,
+    read: impl FnOnce(&[u8]) -> T,
+) -> Result<T, GpuError> {
     let slice = buffer.slice(..);
     let (sender, receiver) = mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |result| {
@@ -317,8 +318,9 @@ pub(crate) fn read_buffer(gpu: &Gpu, buffer: &wgpu::Buffer) -> Result<Vec<u8>, G
     let wgpu_error = |e: &dyn std::fmt::Display| GpuError::Wgpu(e.to_string());
     gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| wgpu_error(&e))?;
     receiver.recv().map_err(|e| wgpu_error(&e))?.map_err(|e| wgpu_error(&e))?;
-    let bytes = slice.get_mapped_range().map_err(|e| wgpu_error(&e))?.to_vec();
-    Ok(bytes)
+    let value = read(&slice.get_mapped_range().map_err(|e| wgpu_error(&e))?);
+    buffer.unmap();
+    Ok(value)
 }
 
 /// The tracer's bindings, shared by its two entry points (each uses only some of them).
@@ -364,19 +366,15 @@ fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Pipeline
     (group, pipeline)
 }
 
-/// A bind group for `pipeline`'s group 0 from (binding, resource) pairs.
+/// A bind group of `layout` from (binding, resource) pairs.
 pub(crate) fn bind_group<const N: usize>(
     device: &wgpu::Device,
-    pipeline: &wgpu::ComputePipeline,
+    layout: &wgpu::BindGroupLayout,
     resources: [(u32, wgpu::BindingResource); N],
 ) -> wgpu::BindGroup {
     let entries: Vec<wgpu::BindGroupEntry> =
         resources.into_iter().map(|(binding, resource)| wgpu::BindGroupEntry { binding, resource }).collect();
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: None,
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &entries,
-    })
+    device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout, entries: &entries })
 }
 
 /// A compute pipeline for `entry_point` of WGSL `source` with its `override` constants set, and
