@@ -32,14 +32,29 @@ fn noise_lerp3(a: vec3<f32>, b: vec3<f32>, t: f32) -> vec3<f32> {
     return a + (b - a) * t;
 }
 
+// The lattice cell of p: its folded index, the position in it and the faded weights; twin of
+// `lattice`.
+struct NoiseLattice {
+    c: u32,
+    f: vec3<f32>,
+    u: vec3<f32>,
+}
+
+fn noise_lattice(p: vec3<f32>) -> NoiseLattice {
+    let cell = floor(p);
+    let f = p - cell;
+    let c = dot(bitcast<vec3<u32>>(vec3<i32>(cell)), NOISE_FOLD);
+    return NoiseLattice(c, f, vec3<f32>(noise_fade(f.x), noise_fade(f.y), noise_fade(f.z)));
+}
+
 // Perlin gradient noise with a quintic fade, roughly in [-1, 1]. Each cell's gradient is
 // `NOISE_UNIT * n - 1` for its integers n; the scale and the offset are applied once, after the
 // interpolation: the interpolated offsets sum to (f - u) . (1, 1, 1).
 fn noise_gradient_3d(p: vec3<f32>) -> f32 {
-    let cell = floor(p);
-    let f = p - cell;
-    let c = dot(bitcast<vec3<u32>>(vec3<i32>(cell)), NOISE_FOLD);
-    let u = vec3<f32>(noise_fade(f.x), noise_fade(f.y), noise_fade(f.z));
+    let lattice = noise_lattice(p);
+    let c = lattice.c;
+    let f = lattice.f;
+    let u = lattice.u;
     let k = NOISE_FOLD;
     let n000 = dot(noise_cell(c), f);
     let n100 = dot(noise_cell(c + k.x), f - vec3<f32>(1.0, 0.0, 0.0));
@@ -61,10 +76,9 @@ fn noise_gradient_3d(p: vec3<f32>) -> f32 {
 // quintic fade. One lattice walk for a whole warp vector, a third of the cost of three gradient
 // noises; a warp only displaces the fBm, so its own texture does not show.
 fn noise_value_3d(p: vec3<f32>) -> vec3<f32> {
-    let cell = floor(p);
-    let f = p - cell;
-    let c = dot(bitcast<vec3<u32>>(vec3<i32>(cell)), NOISE_FOLD);
-    let u = vec3<f32>(noise_fade(f.x), noise_fade(f.y), noise_fade(f.z));
+    let lattice = noise_lattice(p);
+    let c = lattice.c;
+    let u = lattice.u;
     let k = NOISE_FOLD;
     let x00 = noise_lerp3(noise_cell(c), noise_cell(c + k.x), u.x);
     let x10 = noise_lerp3(noise_cell(c + k.y), noise_cell(c + k.x + k.y), u.x);

@@ -29,10 +29,12 @@ pub struct Bvh {
     pub nodes: Vec<Node>,
 }
 
-/// A bubble's box, widened by a few ulps so that rounding in the slab test never loses a crossing.
-fn bounds(b: &BubbleData) -> (Vec3, Vec3) {
+/// The leaf node at index `at` of bubble `bubble`: its box, widened by a few ulps so that
+/// rounding in the slab test never loses a crossing.
+fn leaf(b: &BubbleData, bubble: u32, at: usize) -> Node {
     let r = Vec3::splat(b.radius * (1.0 + 1e-5) + 1e-6);
-    (Vec3::from_array(b.center) - r, Vec3::from_array(b.center) + r)
+    let (lo, hi) = (Vec3::from_array(b.center) - r, Vec3::from_array(b.center) + r);
+    Node { lo: lo.to_array(), skip: at as u32 + 1, hi: hi.to_array(), bubble }
 }
 
 impl Bvh {
@@ -49,14 +51,7 @@ impl Bvh {
     /// Every bubble a leaf of one flat list: each ray tests every bubble's box (the walk without
     /// a hierarchy, to measure what the hierarchy gains).
     pub fn flat(bubbles: &[BubbleData]) -> Bvh {
-        let nodes = bubbles
-            .iter()
-            .enumerate()
-            .map(|(i, b)| {
-                let (lo, hi) = bounds(b);
-                Node { lo: lo.to_array(), skip: i as u32 + 1, hi: hi.to_array(), bubble: i as u32 }
-            })
-            .collect();
+        let nodes = bubbles.iter().enumerate().map(|(i, b)| leaf(b, i as u32, i)).collect();
         Bvh { nodes }
     }
 
@@ -95,9 +90,9 @@ impl Bvh {
 fn split(bubbles: &[BubbleData], order: &mut [u32], nodes: &mut Vec<Node>) -> (Vec3, Vec3) {
     let at = nodes.len();
     if let [only] = order {
-        let (lo, hi) = bounds(&bubbles[*only as usize]);
-        nodes.push(Node { lo: lo.to_array(), skip: at as u32 + 1, hi: hi.to_array(), bubble: *only });
-        return (lo, hi);
+        let node = leaf(&bubbles[*only as usize], *only, at);
+        nodes.push(node);
+        return (Vec3::from_array(node.lo), Vec3::from_array(node.hi));
     }
     nodes.push(Node::zeroed());
     let centre = |i: &u32| Vec3::from_array(bubbles[*i as usize].center);

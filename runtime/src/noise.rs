@@ -21,14 +21,6 @@ fn fade(t: f32) -> f32 {
     t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
 }
 
-fn lerp<T: std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<f32, Output = T> + Copy>(
-    a: T,
-    b: T,
-    t: f32,
-) -> T {
-    a + (b - a) * t
-}
-
 /// The lattice cell of `p`, its folded index, the position in it and the faded weights.
 fn lattice(p: Vec3) -> (u32, Vec3, Vec3) {
     let cell = p.floor();
@@ -39,6 +31,20 @@ fn lattice(p: Vec3) -> (u32, Vec3, Vec3) {
             .wrapping_add(c.y.wrapping_mul(FOLD.y))
             .wrapping_add(c.z.wrapping_mul(FOLD.z));
     (folded, f, Vec3::new(fade(f.x), fade(f.y), fade(f.z)))
+}
+
+/// The corners' values `at(x, y, z)` blended with the faded weights `u`, along x, then y, then z
+/// (the order of both shader functions, which WGSL cannot share).
+fn trilinear<T>(u: Vec3, at: impl Fn(u32, u32, u32) -> T) -> T
+where
+    T: std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<f32, Output = T> + Copy,
+{
+    let lerp = |a: T, b: T, t: f32| a + (b - a) * t;
+    let x00 = lerp(at(0, 0, 0), at(1, 0, 0), u.x);
+    let x10 = lerp(at(0, 1, 0), at(1, 1, 0), u.x);
+    let x01 = lerp(at(0, 0, 1), at(1, 0, 1), u.x);
+    let x11 = lerp(at(0, 1, 1), at(1, 1, 1), u.x);
+    lerp(lerp(x00, x10, u.y), lerp(x01, x11, u.y), u.z)
 }
 
 /// The folded index of the corner `o` of the cell `folded`.
@@ -53,23 +59,13 @@ pub fn gradient_3d(p: Vec3) -> f32 {
         let o = UVec3::new(x, y, z);
         cell(corner(c, o)).dot(f - o.as_vec3())
     };
-    let x00 = lerp(n(0, 0, 0), n(1, 0, 0), u.x);
-    let x10 = lerp(n(0, 1, 0), n(1, 1, 0), u.x);
-    let x01 = lerp(n(0, 0, 1), n(1, 0, 1), u.x);
-    let x11 = lerp(n(0, 1, 1), n(1, 1, 1), u.x);
-    let sum = lerp(lerp(x00, x10, u.y), lerp(x01, x11, u.y), u.z);
-    UNIT * sum - (f - u).element_sum()
+    UNIT * trilinear(u, n) - (f - u).element_sum()
 }
 
 /// Value noise of three channels in [-1, 1]; twin of `noise_value_3d`.
 pub fn value_3d(p: Vec3) -> Vec3 {
     let (c, _, u) = lattice(p);
-    let v = |x: u32, y: u32, z: u32| cell(corner(c, UVec3::new(x, y, z)));
-    let x00 = lerp(v(0, 0, 0), v(1, 0, 0), u.x);
-    let x10 = lerp(v(0, 1, 0), v(1, 1, 0), u.x);
-    let x01 = lerp(v(0, 0, 1), v(1, 0, 1), u.x);
-    let x11 = lerp(v(0, 1, 1), v(1, 1, 1), u.x);
-    UNIT * lerp(lerp(x00, x10, u.y), lerp(x01, x11, u.y), u.z) - Vec3::ONE
+    UNIT * trilinear(u, |x, y, z| cell(corner(c, UVec3::new(x, y, z)))) - Vec3::ONE
 }
 
 /// Fractal sum, lacunarity 2 and gain 1/2, normalised by the sum of the amplitudes.
