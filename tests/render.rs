@@ -117,10 +117,10 @@ fn gpu_lut_matches_the_cpu_spectral_reference() {
         errors.len()
     );
     // The default LUT's own error against the 1 nm sum, measured at bake time (README, "LUT size
-    // against error"): max 0.069 where cos >= 0.02 and 0.10 below. The AOV is f32 on both paths
+    // against error"): max 0.043 where cos >= 0.02 and 0.060 below. The AOV is f32 on both paths
     // and the GPU's LUT sampler is the CPU's to 1e-6 (`shader_twins`), so the frame must stay
     // within those.
-    assert!(p99 <= 0.069 && max <= 0.10, "dE2000 p99 {p99:.3}, max {max:.3}");
+    assert!(p99 <= 0.043 && max <= 0.060, "dE2000 p99 {p99:.3}, max {max:.3}");
 }
 
 #[test]
@@ -308,7 +308,7 @@ fn films_baked_from_scratch_cover_only_the_scene_range_at_the_same_density() {
     let builtin = thinfilm_bake::lut::LutSpec::soap_default();
     let spec = prepared.luts[0].spec;
     assert_eq!(spec.thickness_nm, (100.0, 600.0));
-    // sqrt axis: (sqrt 600 - sqrt 100) / sqrt 2000 of the built-in's 639 intervals.
+    // sqrt axis: (sqrt 600 - sqrt 100) / sqrt 2000 of the built-in's 1023 intervals.
     let intervals = ((builtin.width - 1) as f64 * (600f64.sqrt() - 10.0) / 2000f64.sqrt()).ceil() as usize;
     assert_eq!(spec.width, intervals + 1);
     assert_eq!(spec.height, builtin.height);

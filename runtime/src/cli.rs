@@ -185,7 +185,7 @@ pub fn run() -> Result<()> {
         let (start, end) = args.frames.unwrap_or((0, 100));
         let mut times = Vec::with_capacity((end - start) as usize);
         // Memory after the first tenth of the frames, from the same process: start-up memory
-        // differs between processes (a cold driver shader cache adds 20 MiB), so only growth
+        // differs between processes (a cold driver shader cache adds 24 MiB), so only growth
         // within one run shows a leak.
         let mut warm_rss = memory_mib("VmRSS:");
         for i in start..end {
