@@ -616,8 +616,8 @@ fn smoothstep(edge0: f32, edge1: f32, x: f32) -> f32 {
 mod tests {
     use super::*;
 
-    const CITY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/envmaps/city_512x256_half.exr");
-    const FOREST: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/envmaps/forest_1024x512.exr");
+    const CITY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/envmaps/city_512x256_half.exr");
+    const FOREST: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/envmaps/forest_1024x512.exr");
 
     fn file(path: &Path, mapping: Mapping) -> EnvSource {
         EnvSource::File { path: path.to_owned(), mapping }
