@@ -3,12 +3,12 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 use thinfilm_render::film::FilmMethod;
+use thinfilm_render::frame::Aov;
 use thinfilm_render::frame::Frame;
 use thinfilm_render::gpu::{Gpu, GpuRenderer};
 use thinfilm_render::prepare::{Prepared, Settings};
 use thinfilm_render::render::render_cpu;
 use thinfilm_render::scene::Scene;
-use thinfilm_render::trace::Aov;
 
 /// A path inside the repository.
 pub fn repo_path(relative: &str) -> PathBuf {
@@ -25,7 +25,7 @@ pub fn gpu() -> &'static Gpu {
 }
 
 pub fn settings(width: u32, height: u32, samples: u32, film: FilmMethod, aov: Aov) -> Settings {
-    Settings { width, height, samples, film, aov, lut: None, lut_cache: None, skips: Default::default() }
+    Settings::new(width, height, samples, film, aov)
 }
 
 pub fn render_gpu(scene: &Scene, settings: &Settings, time: f32) -> Frame {

@@ -2,9 +2,9 @@
 
 use glam::Vec3;
 use thinfilm_render::film::FilmMethod;
+use thinfilm_render::frame::Aov;
 use thinfilm_render::prepare::{Prepared, MAX_BUBBLES, MAX_IMAGE_SIDE};
 use thinfilm_render::scene::Scene;
-use thinfilm_render::trace::Aov;
 use thinfilm_tests::{gpu, render_gpu, render_on_cpu, settings};
 
 #[test]

@@ -2,13 +2,14 @@
 //! physical facts a thin shell must obey.
 
 use glam::{DVec3, Vec3};
+use thinfilm_bake::measure::percentile;
 use thinfilm_bake::{Illuminant, Spectrum};
 use thinfilm_render::env::EnvSource;
 use thinfilm_render::film::FilmMethod;
+use thinfilm_render::frame::Aov;
 use thinfilm_render::frame::{srgb_encode, tone_map, Frame};
 use thinfilm_render::prepare::{Settings, Skips};
 use thinfilm_render::scene::{Bubble, Camera, Scene};
-use thinfilm_render::trace::Aov;
 use thinfilm_tests::{render_gpu, render_on_cpu, settings};
 
 fn bubble(center: Vec3, radius: f32) -> Bubble {
@@ -81,7 +82,7 @@ fn gpu_and_cpu_agree_from_the_lut() {
 
 #[test]
 fn three_thousand_bubbles_render_the_same_on_gpu_and_cpu() {
-    let scene = thinfilm_render::film_bench::bubble_layer(3000);
+    let scene = Scene::bubble_layer(3000);
     let s = settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty);
     assert_gpu_matches_cpu(&scene, &s, 0.5, "3000 bubbles");
     // The hierarchy loses no bubble: as many pixels meet a film on both paths, and many do.
@@ -110,8 +111,7 @@ fn gpu_lut_matches_the_cpu_spectral_reference() {
         .collect();
     assert!(errors.len() > 5000, "the bubbles cover {} pixels", errors.len());
     errors.sort_by(f64::total_cmp);
-    let p99 = errors[errors.len() * 99 / 100];
-    let max = *errors.last().unwrap();
+    let (p99, max) = (percentile(&errors, 0.99), percentile(&errors, 1.0));
     eprintln!(
         "GPU LUT vs CPU spectral, reflectance AOV over {} pixels: dE2000 p99 {p99:.3}, max {max:.3}",
         errors.len()

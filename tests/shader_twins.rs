@@ -5,77 +5,41 @@
 use glam::Vec3;
 use thinfilm_bake::method::FilmMethod;
 use thinfilm_bake::{FilmStack, Illuminant, Spectrum};
-use thinfilm_render::gpu::SHADER_SOURCE;
+use thinfilm_render::compute::{ListPass, LIST_INPUTS_BINDING, LIST_OUTPUTS_BINDING, LIST_WORKGROUP_SIZE};
+use thinfilm_render::gpu::{buffer, SHADER_SOURCE};
+use thinfilm_render::layout::SpectralSampleData;
 use thinfilm_render::noise::{self, NoiseFilm};
 use thinfilm_tests::gpu;
-use wgpu::util::DeviceExt;
 
 /// Evaluates `expression` (WGSL, over `input: vec4<f32>`, giving a vec4<f32>) for every input.
 /// With `spectral`, the shader's params and wavelength samples are bound as the renderer binds them.
 fn run_wgsl(expression: &str, inputs: &[[f32; 4]], spectral: Option<&Spectrum>) -> Vec<[f32; 4]> {
     let gpu = gpu();
-    let device = &gpu.device;
     let source = format!(
         "{SHADER_SOURCE}
-@group(0) @binding(20) var<storage, read> test_inputs: array<vec4<f32>>;
-@group(0) @binding(21) var<storage, read_write> test_outputs: array<vec4<f32>>;
-@compute @workgroup_size(64)
+@group(0) @binding({LIST_INPUTS_BINDING}) var<storage, read> test_inputs: array<vec4<f32>>;
+@group(0) @binding({LIST_OUTPUTS_BINDING}) var<storage, read_write> test_outputs: array<vec4<f32>>;
+@compute @workgroup_size({LIST_WORKGROUP_SIZE})
 fn test_main(@builtin(global_invocation_id) id: vec3<u32>) {{
     if id.x >= arrayLength(&test_inputs) {{ return; }}
     let input = test_inputs[id.x];
     test_outputs[id.x] = {expression};
 }}"
     );
-    let pipeline = thinfilm_render::gpu::compute_pipeline(device, &source, "test_main", &[], None);
-    let storage = |contents: &[u8], usage| {
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: None, contents, usage })
-    };
-    let input = storage(bytemuck::cast_slice(inputs), wgpu::BufferUsages::STORAGE);
-    let size = std::mem::size_of_val(inputs) as u64;
-    let output = device.create_buffer(&wgpu::BufferDescriptor {
-        label: None,
-        size,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: None,
-        size,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut entries = vec![
-        wgpu::BindGroupEntry { binding: 20, resource: input.as_entire_binding() },
-        wgpu::BindGroupEntry { binding: 21, resource: output.as_entire_binding() },
-    ];
-    let (params, samples);
-    if let Some(spectrum) = spectral {
+    let usage = wgpu::BufferUsages::STORAGE;
+    let buffers = spectral.map(|spectrum| {
         let mut p: thinfilm_render::layout::Params = bytemuck::Zeroable::zeroed();
         p.spectral_count = spectrum.samples.len() as u32;
-        params = storage(bytemuck::bytes_of(&p), wgpu::BufferUsages::UNIFORM);
-        let data = thinfilm_render::gpu::spectral_sample_data(spectrum);
-        samples = storage(bytemuck::cast_slice(&data), wgpu::BufferUsages::STORAGE);
-        entries.push(wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() });
-        entries.push(wgpu::BindGroupEntry { binding: 5, resource: samples.as_entire_binding() });
-    }
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: None,
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &entries,
+        let params = buffer(&gpu.device, "params", bytemuck::bytes_of(&p), wgpu::BufferUsages::UNIFORM);
+        let data = SpectralSampleData::of(spectrum);
+        (params, buffer(&gpu.device, "spectral", bytemuck::cast_slice(&data), usage))
     });
-    let mut encoder = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = encoder.begin_compute_pass(&Default::default());
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &bind_group, &[]);
-        pass.dispatch_workgroups((inputs.len() as u32).div_ceil(64), 1, 1);
-    }
-    encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, size);
-    gpu.queue.submit([encoder.finish()]);
-    readback.slice(..).map_async(wgpu::MapMode::Read, |r| r.unwrap());
-    device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
-    let values = bytemuck::cast_slice(&readback.slice(..).get_mapped_range().unwrap()).to_vec();
-    values
+    let resources = match &buffers {
+        Some((params, samples)) => vec![(0, params.as_entire_binding()), (5, samples.as_entire_binding())],
+        None => Vec::new(),
+    };
+    let pass = ListPass::new(gpu, (&source, "test_main"), &[], inputs, 16, resources).unwrap();
+    pass.run().unwrap().1
 }
 
 /// A deterministic spread of values (a Weyl sequence), so inputs need no random generator.
@@ -204,14 +168,14 @@ fn belcour_shader_matches_the_f64_core() {
 
 #[test]
 fn the_film_only_pass_evaluates_the_film_methods() {
-    use thinfilm_render::film_pass::FilmPass;
     use thinfilm_render::prepare::Prepared;
     let points: Vec<[f32; 2]> =
         (0..4096).map(|i| [spread(i, 0.618_033_988_7) * 2000.0, spread(i, 0.414_213_562_4)]).collect();
     for method in [FilmMethod::Lut, FilmMethod::Spectral(Some(16)), FilmMethod::Belcour] {
-        let settings = thinfilm_tests::settings(8, 8, 1, method, thinfilm_render::trace::Aov::Beauty);
+        let settings = thinfilm_tests::settings(8, 8, 1, method, thinfilm_render::frame::Aov::Beauty);
         let prepared = Prepared::new(&thinfilm_render::scene::Scene::builtin(), &settings).unwrap();
-        let (_, got) = FilmPass::new(gpu(), &prepared, &points).unwrap().run().unwrap();
+        let (_, got): (_, Vec<[f32; 4]>) =
+            thinfilm_bench::film_pass::film_pass(gpu(), &prepared, &points).unwrap().run().unwrap();
         let film = prepared.film_shading();
         let worst = points
             .iter()

@@ -12,6 +12,7 @@ pub mod colour;
 pub mod fresnel;
 pub mod lut;
 pub mod lut_file;
+pub mod measure;
 pub mod method;
 pub mod sizing;
 pub mod spectral;

@@ -5,36 +5,22 @@
 //! Nodes are stored depth first, each with the index of the node after its subtree (`skip`), so
 //! the walk needs no stack: enter a box the ray meets, else skip it.
 
-use crate::layout::BubbleData;
-use crate::trace::{shell_crossing, Crossing};
-use bytemuck::{Pod, Zeroable};
+use crate::crossing::{shell_crossing, Crossing};
+use crate::layout::{BubbleData, BvhNode, NO_BUBBLE};
+use bytemuck::Zeroable;
 use glam::Vec3;
-
-/// `Node::bubble` of an inner node.
-pub const NO_BUBBLE: u32 = u32::MAX;
-
-/// One box (WGSL `BvhNode`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub struct Node {
-    pub lo: [f32; 3],
-    pub skip: u32,
-    pub hi: [f32; 3],
-    /// The bubble of a leaf, or `NO_BUBBLE`.
-    pub bubble: u32,
-}
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bvh {
-    pub nodes: Vec<Node>,
+    pub nodes: Vec<BvhNode>,
 }
 
 /// The leaf node at index `at` of bubble `bubble`: its box, widened by a few ulps so that
 /// rounding in the slab test never loses a crossing.
-fn leaf(b: &BubbleData, bubble: u32, at: usize) -> Node {
+fn leaf(b: &BubbleData, bubble: u32, at: usize) -> BvhNode {
     let r = Vec3::splat(b.radius * (1.0 + 1e-5) + 1e-6);
     let (lo, hi) = (Vec3::from_array(b.center) - r, Vec3::from_array(b.center) + r);
-    Node { lo: lo.to_array(), skip: at as u32 + 1, hi: hi.to_array(), bubble }
+    BvhNode { lo: lo.to_array(), skip: at as u32 + 1, hi: hi.to_array(), bubble }
 }
 
 impl Bvh {
@@ -87,14 +73,14 @@ impl Bvh {
 }
 
 /// Appends the subtree over `order` in depth-first order; returns its box.
-fn split(bubbles: &[BubbleData], order: &mut [u32], nodes: &mut Vec<Node>) -> (Vec3, Vec3) {
+fn split(bubbles: &[BubbleData], order: &mut [u32], nodes: &mut Vec<BvhNode>) -> (Vec3, Vec3) {
     let at = nodes.len();
     if let [only] = order {
         let node = leaf(&bubbles[*only as usize], *only, at);
         nodes.push(node);
         return (Vec3::from_array(node.lo), Vec3::from_array(node.hi));
     }
-    nodes.push(Node::zeroed());
+    nodes.push(BvhNode::zeroed());
     let centre = |i: &u32| Vec3::from_array(bubbles[*i as usize].center);
     let (c_lo, c_hi) = order
         .iter()
@@ -114,7 +100,7 @@ fn split(bubbles: &[BubbleData], order: &mut [u32], nodes: &mut Vec<Node>) -> (V
     let (l_lo, l_hi) = split(bubbles, left, nodes);
     let (r_lo, r_hi) = split(bubbles, right, nodes);
     let (lo, hi) = (l_lo.min(r_lo), l_hi.max(r_hi));
-    nodes[at] = Node { lo: lo.to_array(), skip: nodes.len() as u32, hi: hi.to_array(), bubble: NO_BUBBLE };
+    nodes[at] = BvhNode { lo: lo.to_array(), skip: nodes.len() as u32, hi: hi.to_array(), bubble: NO_BUBBLE };
     (lo, hi)
 }
 

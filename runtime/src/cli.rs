@@ -5,13 +5,14 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use thinfilm_bake::measure::{elapsed_ms, percentile};
 use thinfilm_render::env::{EnvSource, Mapping};
 use thinfilm_render::film::FilmMethod;
+use thinfilm_render::frame::Aov;
 use thinfilm_render::gpu::Gpu;
 use thinfilm_render::prepare::{Prepared, Settings};
 use thinfilm_render::render::{Backend, Renderer};
 use thinfilm_render::scene::Scene;
-use thinfilm_render::trace::Aov;
 
 #[derive(Parser)]
 #[command(
@@ -23,12 +24,9 @@ use thinfilm_render::trace::Aov;
         sum) and lets the rest through unbent. Runs headless on any GPU through wgpu, or on the CPU.\n\n\
         With no options it renders the built-in scene (three bubbles before a procedural sky) to \
         bubbles.png at 1280x720.",
-    allow_negative_numbers = true,
-    args_conflicts_with_subcommands = true
+    allow_negative_numbers = true
 )]
 struct Args {
-    #[command(subcommand)]
-    command: Option<Command>,
     /// Scene file (TOML, see runtime/scenes/example.toml); default: the built-in scene.
     #[arg(long)]
     scene: Option<PathBuf>,
@@ -87,18 +85,6 @@ struct Args {
     bench: bool,
 }
 
-#[derive(clap::Subcommand)]
-enum Command {
-    /// Measure run time against error for every film method (GPU and CPU cost per evaluation, GPU
-    /// ms per frame, dE2000 against the spectral reference), frame cost for 1 to 3000 bubbles, and
-    /// the gain of each skip; write bench.csv, bench.md and the plot bench.png.
-    Bench {
-        /// Folder for bench.csv, bench.md and bench.png.
-        #[arg(long, default_value = "docs")]
-        out_dir: PathBuf,
-    },
-}
-
 fn parse_frames(s: &str) -> Result<(u32, u32), String> {
     let number = |t: &str| t.trim().parse::<u32>().map_err(|_| format!("'{t}' is not a frame number"));
     let (start, end) = match s.split_once("..") {
@@ -120,10 +106,46 @@ fn frame_path(out: &Path, i: u32) -> PathBuf {
 
 pub fn run() -> Result<()> {
     let args = Args::parse();
-    if let Some(Command::Bench { out_dir }) = &args.command {
-        return film_bench(out_dir);
+    let scene = scene_of(&args)?;
+    check(&args, &scene)?;
+    let settings = Settings {
+        lut: args.lut.clone(),
+        lut_cache: lut_cache_dir(),
+        ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
+    };
+    let started = Instant::now();
+    let gpu = open_device(args.backend)?;
+    if let Some(gpu) = &gpu {
+        gpu.check_image_size(settings.width, settings.height)?;
     }
-    thinfilm_render::frame::Format::of(&args.out)?;
+    let device_ms = elapsed_ms(started);
+    let prepared = Prepared::new(&scene, &settings)?;
+    let scene_ms = elapsed_ms(started) - device_ms;
+    let mut renderer = Renderer::new(gpu.as_ref(), &prepared)?;
+    let pipeline_ms = elapsed_ms(started) - device_ms - scene_ms;
+    let device = gpu.as_ref().map_or_else(|| "CPU".to_string(), Gpu::describe);
+    if args.bench {
+        eprintln!(
+            "startup: device {device_ms:.1} ms, scene {scene_ms:.1} ms (environment prefilter, LUTs), \
+             pipeline and uploads {pipeline_ms:.1} ms"
+        );
+        let backend = if gpu.is_some() { "gpu" } else { "cpu" };
+        return bench(
+            &args,
+            &settings,
+            &mut renderer,
+            &prepared,
+            &format!("backend={backend} adapter=\"{device}\""),
+        );
+    }
+    match args.frames {
+        None => still(&args, &mut renderer, &prepared, &device),
+        Some(range) => animation(&args, range, &mut renderer, &prepared, &device),
+    }
+}
+
+/// The scene file or the built-in scene, with `--env` in place of its environment.
+fn scene_of(args: &Args) -> Result<Scene> {
     let mut scene = match &args.scene {
         Some(path) => Scene::load(path)?,
         None => Scene::builtin(),
@@ -135,8 +157,14 @@ pub fn run() -> Result<()> {
             other => other,
         };
     }
+    Ok(scene)
+}
+
+/// Refuses what the command line gets wrong before any work starts.
+fn check(args: &Args, scene: &Scene) -> Result<()> {
+    thinfilm_render::frame::Format::of(&args.out)?;
     if !args.bench {
-        refuse_overwriting_inputs(&args, &scene)?;
+        refuse_overwriting_inputs(args, scene)?;
     }
     if !(args.fps.is_finite() && args.fps > 0.0) {
         bail!("--fps {}: expected a positive number of frames per second", args.fps);
@@ -146,18 +174,12 @@ pub fn run() -> Result<()> {
             bail!("{flag} {value}: expected a finite number");
         }
     }
-    let settings = Settings {
-        width: args.width,
-        height: args.height,
-        samples: args.samples,
-        film: args.film,
-        aov: args.aov,
-        lut: args.lut.clone(),
-        lut_cache: lut_cache_dir(),
-        skips: Default::default(),
-    };
-    let started = Instant::now();
-    let gpu = match args.backend {
+    Ok(())
+}
+
+/// The GPU `--backend` asks for, if any: `auto` falls back to the CPU with a notice.
+fn open_device(backend: Backend) -> Result<Option<Gpu>> {
+    Ok(match backend {
         Backend::Cpu => None,
         Backend::Gpu => Some(Gpu::new()?),
         Backend::Auto => match Gpu::new() {
@@ -167,86 +189,88 @@ pub fn run() -> Result<()> {
                 None
             }
         },
-    };
-    if let Some(gpu) = &gpu {
-        gpu.check_image_size(settings.width, settings.height)?;
-    }
-    let device_ms = lap(&started);
-    let prepared = Prepared::new(&scene, &settings)?;
-    let scene_ms = lap(&started) - device_ms;
-    let mut renderer = Renderer::new(gpu.as_ref(), &prepared)?;
-    let pipeline_ms = lap(&started) - device_ms - scene_ms;
-    let device = gpu.as_ref().map_or_else(|| "CPU".to_string(), Gpu::describe);
-    if args.bench {
-        eprintln!(
-            "startup: device {device_ms:.1} ms, scene {scene_ms:.1} ms (environment prefilter, LUTs), \
-             pipeline and uploads {pipeline_ms:.1} ms"
-        );
-        let (start, end) = args.frames.unwrap_or((0, 100));
-        let mut times = Vec::with_capacity((end - start) as usize);
-        // Memory after the first tenth of the frames, from the same process: start-up memory
-        // differs between processes (a cold driver shader cache adds 24 MiB), so only growth
-        // within one run shows a leak.
-        let mut warm_rss = memory_mib("VmRSS:");
-        for i in start..end {
-            let t = Instant::now();
-            renderer.render(&prepared, args.time + i as f32 / args.fps)?;
-            times.push(lap(&t));
-            if i + 1 == start + (end - start).div_ceil(10) {
-                warm_rss = memory_mib("VmRSS:");
-            }
-        }
-        times.sort_by(f64::total_cmp);
-        let pick = |q: f64| times[((times.len() as f64 * q).ceil() as usize).clamp(1, times.len()) - 1];
-        println!(
-            "bench median_ms={:.3} p95_ms={:.3} frames={} backend={} adapter=\"{device}\" width={} height={} \
-             samples={} film={} warm_rss_mib={} rss_mib={} peak_rss_mib={}",
-            pick(0.5),
-            pick(0.95),
-            times.len(),
-            if gpu.is_some() { "gpu" } else { "cpu" },
-            settings.width,
-            settings.height,
-            settings.samples,
-            settings.film.name(),
-            warm_rss,
-            memory_mib("VmRSS:"),
-            memory_mib("VmHWM:")
-        );
-        return Ok(());
-    }
-    match args.frames {
-        None => {
-            let frame = renderer.render(&prepared, args.time)?;
-            frame.write(&args.out, args.exposure, args.aov)?;
-            println!(
-                "wrote {} ({}x{}, {}, {})",
-                args.out.display(),
-                frame.width,
-                frame.height,
-                args.aov.name(),
-                device
-            );
-        }
-        Some((start, end)) => {
-            let bar = ProgressBar::new((end - start) as u64);
-            bar.set_style(
-                ProgressStyle::with_template("rendering [{bar:40}] {pos}/{len} frames, {eta} left")
-                    .expect("valid template"),
-            );
-            for i in start..end {
-                let frame = renderer.render(&prepared, args.time + i as f32 / args.fps)?;
-                frame.write(&frame_path(&args.out, i), args.exposure, args.aov)?;
-                bar.inc(1);
-            }
-            bar.finish_and_clear();
-            println!(
-                "wrote frames {start}..{end} as {} .. {} ({device})",
-                frame_path(&args.out, start).display(),
-                frame_path(&args.out, end - 1).display()
-            );
+    })
+}
+
+/// `--bench`: the frames rendered and timed, not written, and one line of key=value results.
+fn bench(
+    args: &Args,
+    settings: &Settings,
+    renderer: &mut Renderer,
+    prepared: &Prepared,
+    device: &str,
+) -> Result<()> {
+    let (start, end) = args.frames.unwrap_or((0, 100));
+    let mut times = Vec::with_capacity((end - start) as usize);
+    // Memory after the first tenth of the frames, from the same process: start-up memory
+    // differs between processes (a cold driver shader cache adds 24 MiB), so only growth
+    // within one run shows a leak.
+    let mut warm_rss = memory_mib("VmRSS:");
+    for i in start..end {
+        let t = Instant::now();
+        renderer.render(prepared, args.time + i as f32 / args.fps)?;
+        times.push(elapsed_ms(t));
+        if i + 1 == start + (end - start).div_ceil(10) {
+            warm_rss = memory_mib("VmRSS:");
         }
     }
+    times.sort_by(f64::total_cmp);
+    println!(
+        "bench median_ms={:.3} p95_ms={:.3} frames={} {device} width={} height={} \
+         samples={} film={} warm_rss_mib={} rss_mib={} peak_rss_mib={}",
+        percentile(&times, 0.5),
+        percentile(&times, 0.95),
+        times.len(),
+        settings.width,
+        settings.height,
+        settings.samples,
+        settings.film.name(),
+        warm_rss,
+        memory_mib("VmRSS:"),
+        memory_mib("VmHWM:")
+    );
+    Ok(())
+}
+
+/// One frame at `--time`, written to `--out`.
+fn still(args: &Args, renderer: &mut Renderer, prepared: &Prepared, device: &str) -> Result<()> {
+    let frame = renderer.render(prepared, args.time)?;
+    frame.write(&args.out, args.exposure, args.aov)?;
+    println!(
+        "wrote {} ({}x{}, {}, {})",
+        args.out.display(),
+        frame.width,
+        frame.height,
+        args.aov.name(),
+        device
+    );
+    Ok(())
+}
+
+/// Frames `start..end` of the sequence at `--fps`, each written to its numbered file.
+fn animation(
+    args: &Args,
+    (start, end): (u32, u32),
+    renderer: &mut Renderer,
+    prepared: &Prepared,
+    device: &str,
+) -> Result<()> {
+    let bar = ProgressBar::new((end - start) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("rendering [{bar:40}] {pos}/{len} frames, {eta} left")
+            .expect("valid template"),
+    );
+    for i in start..end {
+        let frame = renderer.render(prepared, args.time + i as f32 / args.fps)?;
+        frame.write(&frame_path(&args.out, i), args.exposure, args.aov)?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    println!(
+        "wrote frames {start}..{end} as {} .. {} ({device})",
+        frame_path(&args.out, start).display(),
+        frame_path(&args.out, end - 1).display()
+    );
     Ok(())
 }
 
@@ -257,10 +281,6 @@ fn lut_cache_dir() -> Option<PathBuf> {
     var("THINFILM_CACHE_DIR")
         .or_else(|| var("XDG_CACHE_HOME").map(|d| d.join("thinfilm")))
         .or_else(|| var("HOME").map(|d| d.join(".cache").join("thinfilm")))
-}
-
-fn lap(since: &Instant) -> f64 {
-    since.elapsed().as_secs_f64() * 1e3
 }
 
 /// Resident memory of this process now (`VmRSS:`) or at its peak (`VmHWM:`) in MiB, as Linux
@@ -301,30 +321,5 @@ fn refuse_overwriting_inputs(args: &Args, scene: &Scene) -> Result<()> {
             }
         }
     }
-    Ok(())
-}
-
-fn film_bench(out_dir: &Path) -> Result<()> {
-    use thinfilm_render::film_bench;
-    let gpu = Gpu::new()?;
-    let adapter = gpu.describe();
-    eprintln!("benchmark on {adapter} (several minutes)");
-    let bar = ProgressBar::new_spinner();
-    bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let report = film_bench::run(&gpu, &Scene::builtin(), &|m| bar.set_message(m.to_string()))?;
-    bar.finish_and_clear();
-    let markdown = film_bench::markdown(&report);
-    std::fs::create_dir_all(out_dir).with_context(|| out_dir.display().to_string())?;
-    for (name, text) in [("bench.csv", film_bench::csv(&report.methods)), ("bench.md", markdown.clone())] {
-        let path = out_dir.join(name);
-        thinfilm_bake::atomic_file::write_atomically(&path, text.as_bytes())
-            .with_context(|| path.display().to_string())?;
-    }
-    film_bench::plot(&report, &adapter, &out_dir.join("bench.png"))?;
-    println!(
-        "{markdown}
-(adapter: {adapter}; wrote bench.csv, bench.md and bench.png to {})",
-        out_dir.display()
-    );
     Ok(())
 }

@@ -1,9 +1,46 @@
 //! A rendered frame and how it leaves the program: PNG (exposed, tone-mapped, sRGB 8-bit) or EXR
 //! (linear, scene-referred half float), always written whole or not at all.
 
-use crate::trace::Aov;
 use std::path::Path;
 use thinfilm_bake::atomic_file::write_atomically;
+
+/// What a pixel holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aov {
+    /// Scene-referred linear radiance.
+    Beauty,
+    /// Film thickness at the first crossing, in micrometres (0 where no bubble).
+    Thickness,
+    /// RGB reflectance factor of the first film crossed (0 where no bubble).
+    Reflectance,
+}
+
+impl Aov {
+    const ALL: [Aov; 3] = [Aov::Beauty, Aov::Thickness, Aov::Reflectance];
+
+    /// The shader's `params.aov`.
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Aov::Beauty => "beauty",
+            Aov::Thickness => "thickness",
+            Aov::Reflectance => "reflectance",
+        }
+    }
+}
+
+impl std::str::FromStr for Aov {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Aov::ALL
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| format!("unknown AOV '{s}' (expected beauty, thickness or reflectance)"))
+    }
+}
 
 /// Linear RGB pixels, row 0 at the top, each value as the Rgba16Float target holds it.
 #[derive(Clone, Debug, PartialEq)]

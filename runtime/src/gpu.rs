@@ -3,12 +3,11 @@
 //! adapter, device, resources, pipelines; each frame only updates the time.
 
 use crate::frame::Frame;
-use crate::layout::Params;
+use crate::layout::{Params, SpectralSampleData};
 use crate::prepare::Prepared;
-use bytemuck::{Pod, Zeroable};
+use bytemuck::Zeroable;
 use std::sync::mpsc;
 use thinfilm_bake::lut::Precision;
-use thinfilm_bake::Spectrum;
 
 /// The shader, as the runtime loads it: the files are concatenated (WGSL declarations may come
 /// in any order).
@@ -19,7 +18,6 @@ pub const SHADER_SOURCE: &str = concat!(
     include_str!("../../shaders/film_lut.wgsl"),
     include_str!("../../shaders/film_spectral.wgsl"),
     include_str!("../../shaders/film_belcour.wgsl"),
-    include_str!("../../shaders/film_pass.wgsl"),
 );
 
 #[derive(Debug, thiserror::Error)]
@@ -83,13 +81,7 @@ impl Gpu {
     /// Refuses resources this device cannot hold.
     pub fn check_limits(&self, prepared: &Prepared) -> Result<(), GpuError> {
         let limits = self.device.limits();
-        let limit = |what, value: u64, limit: u64| {
-            if value > limit {
-                Err(GpuError::Limit { what, value, limit, adapter: self.describe() })
-            } else {
-                Ok(())
-            }
-        };
+        let limit = |what, value, limit| self.limit(what, value, limit);
         let max_2d = limits.max_texture_dimension_2d as u64;
         limit("image width", prepared.view.width as u64, max_2d)?;
         limit("image height", prepared.view.height as u64, max_2d)?;
@@ -107,30 +99,6 @@ impl Gpu {
         limit("bubble buffer bytes", bubble_bytes, storage)?;
         limit("bubble hierarchy bytes", std::mem::size_of_val(prepared.bvh.nodes.as_slice()) as u64, storage)
     }
-}
-
-/// One wavelength sample of the spectral path (WGSL `SpectralSample`).
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-pub struct SpectralSampleData {
-    lambda_nm: f32,
-    bin_nm: f32,
-    pad: [f32; 2],
-    rgb_weight: [f32; 4],
-}
-
-/// The shader's wavelength samples of a spectral sum.
-pub fn spectral_sample_data(spectrum: &Spectrum) -> Vec<SpectralSampleData> {
-    spectrum
-        .samples
-        .iter()
-        .map(|s| SpectralSampleData {
-            lambda_nm: s.lambda_nm as f32,
-            bin_nm: s.bin_nm as f32,
-            pad: [0.0; 2],
-            rgb_weight: s.rgb_weight.as_vec3().extend(0.0).to_array(),
-        })
-        .collect()
 }
 
 /// One dispatch of a frame: a pipeline over a list of tiles.
@@ -178,7 +146,7 @@ impl<'g> GpuRenderer<'g> {
         let bubbles = buffer(device, "bubbles", &nonempty(&prepared.bubbles), storage);
         let nodes = buffer(device, "bvh", &nonempty(&prepared.bvh.nodes), storage);
         let spectral = match &prepared.spectrum {
-            Some(spectrum) => spectral_sample_data(spectrum),
+            Some(spectrum) => SpectralSampleData::of(spectrum),
             None => vec![Zeroable::zeroed()],
         };
         let spectral =
@@ -286,11 +254,7 @@ pub fn shader_constants(prepared: &Prepared) -> Vec<(&'static str, f64)> {
 }
 
 /// A storage buffer a shader writes `size` bytes to, and the buffer they are copied to for reading.
-pub(crate) fn output_and_readback(
-    device: &wgpu::Device,
-    label: &str,
-    size: u64,
-) -> (wgpu::Buffer, wgpu::Buffer) {
+pub fn output_and_readback(device: &wgpu::Device, label: &str, size: u64) -> (wgpu::Buffer, wgpu::Buffer) {
     let make = |label: &str, usage| {
         device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
@@ -305,7 +269,7 @@ pub(crate) fn output_and_readback(
 
 /// Waits for the GPU, maps `buffer` (whose copy was submitted), returns what `read` makes of its
 /// bytes, and unmaps it.
-pub(crate) fn read_buffer<T>(
+pub fn read_buffer<T>(
     gpu: &Gpu,
     buffer: &wgpu::Buffer,
     read: impl FnOnce(&[u8]) -> T,
@@ -367,10 +331,10 @@ fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Pipeline
 }
 
 /// A bind group of `layout` from (binding, resource) pairs.
-pub(crate) fn bind_group<const N: usize>(
+pub fn bind_group<'a>(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
-    resources: [(u32, wgpu::BindingResource); N],
+    resources: impl IntoIterator<Item = (u32, wgpu::BindingResource<'a>)>,
 ) -> wgpu::BindGroup {
     let entries: Vec<wgpu::BindGroupEntry> =
         resources.into_iter().map(|(binding, resource)| wgpu::BindGroupEntry { binding, resource }).collect();
@@ -400,7 +364,7 @@ pub fn compute_pipeline(
     })
 }
 
-pub(crate) fn buffer(
+pub fn buffer(
     device: &wgpu::Device,
     label: &str,
     contents: &[u8],
@@ -453,7 +417,7 @@ fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
 
 /// All films' LUTs as layers of one texture array, in the file's precision (read with
 /// `textureLoad`, so float LUTs need no filterable format).
-pub(crate) fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
+pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     let spec = prepared.luts[0].spec;
     let (format, texel_bytes) = match spec.precision {
         Precision::Half => (wgpu::TextureFormat::Rgba16Float, 8),

@@ -1,7 +1,8 @@
-//! Structs that cross to the GPU, mirroring the WGSL structs in `shaders/trace.wgsl` field by
-//! field (and `bvh::Node` mirrors `BvhNode`); the tests below check sizes and offsets through naga.
+//! Every struct that crosses to the GPU, mirroring the WGSL structs of `shaders/` field by field;
+//! the tests below check sizes and offsets through naga.
 
 use bytemuck::{Pod, Zeroable};
+use thinfilm_bake::Spectrum;
 
 /// One bubble as the tracer sees it (WGSL `Bubble`).
 #[repr(C)]
@@ -59,6 +60,46 @@ pub struct Params {
     pub _pad: [u32; 3],
 }
 
+/// `BvhNode::bubble` of an inner node.
+pub const NO_BUBBLE: u32 = u32::MAX;
+
+/// One box of the bubble hierarchy (WGSL `BvhNode`, built by `bvh::Bvh`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct BvhNode {
+    pub lo: [f32; 3],
+    pub skip: u32,
+    pub hi: [f32; 3],
+    /// The bubble of a leaf, or `NO_BUBBLE`.
+    pub bubble: u32,
+}
+
+/// One wavelength sample of the spectral path (WGSL `SpectralSample`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct SpectralSampleData {
+    pub lambda_nm: f32,
+    pub bin_nm: f32,
+    pub _pad: [f32; 2],
+    pub rgb_weight: [f32; 4],
+}
+
+impl SpectralSampleData {
+    /// The shader's wavelength samples of a spectral sum.
+    pub fn of(spectrum: &Spectrum) -> Vec<SpectralSampleData> {
+        spectrum
+            .samples
+            .iter()
+            .map(|s| SpectralSampleData {
+                lambda_nm: s.lambda_nm as f32,
+                bin_nm: s.bin_nm as f32,
+                _pad: [0.0; 2],
+                rgb_weight: s.rgb_weight.as_vec3().extend(0.0).to_array(),
+            })
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -107,9 +148,17 @@ mod tests {
 
     #[test]
     fn bvh_nodes_match_the_shader() {
-        use crate::bvh::Node;
         let (size, members) = shader_layout("BvhNode");
-        assert_eq!(size as usize, size_of::<Node>());
-        assert_eq!(members, offsets!(Node: lo, skip, hi, bubble));
+        assert_eq!(size as usize, size_of::<BvhNode>());
+        assert_eq!(members, offsets!(BvhNode: lo, skip, hi, bubble));
+    }
+
+    #[test]
+    fn spectral_samples_match_the_shader() {
+        let (size, members) = shader_layout("SpectralSample");
+        assert_eq!(size as usize, size_of::<SpectralSampleData>());
+        let mut rust = offsets!(SpectralSampleData: lambda_nm, bin_nm, rgb_weight);
+        rust.insert(2, ("pad".to_string(), offset_of!(SpectralSampleData, _pad) as u32));
+        assert_eq!(members, rust);
     }
 }

@@ -1,14 +1,13 @@
 //! thinfilm's runtime: a headless renderer of soap bubbles as thin spherical films, shaded from
 //! the baked LUT (or the direct spectral sum) and a prefiltered HDR environment, on the GPU through
-//! wgpu or on the CPU as the reference.
+//! wgpu or on the CPU as the reference. `MODEL.md` beside this crate describes how a frame is made.
 
-pub mod bench_plot;
 pub mod bvh;
 pub mod camera;
+pub mod compute;
+pub mod crossing;
 pub mod env;
 pub mod film;
-pub mod film_bench;
-pub mod film_pass;
 pub mod frame;
 pub mod gpu;
 pub mod layout;

@@ -6,10 +6,10 @@ use crate::bvh::Bvh;
 use crate::camera::View;
 use crate::env::{self, EnvError, EnvMap, EnvOptions};
 use crate::film::{FilmMethod, FilmShading, CONSTANT_REFLECTANCE};
+use crate::frame::Aov;
 use crate::layout::{BubbleData, Params};
 use crate::scene::Scene;
 use crate::tiles::Tiles;
-use crate::trace::Aov;
 use std::path::PathBuf;
 use thinfilm_bake::lut::{Lut, LutSpec};
 use thinfilm_bake::lut_file::{self, LutError};
@@ -43,6 +43,14 @@ pub struct Skips {
     pub reflections: bool,
     /// Hold and upload only the environment levels a pixel's footprint or a wider one reads.
     pub env_levels: bool,
+}
+
+impl Settings {
+    /// A render of `width` x `height` at `samples` per pixel with `film`, writing `aov`, from the
+    /// built-in LUTs, with every skip on and no LUT cache.
+    pub fn new(width: u32, height: u32, samples: u32, film: FilmMethod, aov: Aov) -> Settings {
+        Settings { width, height, samples, film, aov, lut: None, lut_cache: None, skips: Skips::default() }
+    }
 }
 
 impl Default for Skips {

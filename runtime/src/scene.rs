@@ -168,6 +168,28 @@ impl Scene {
         }
     }
 
+    /// The built-in scene with `n` bubbles in one layer across its view, smaller as they get more,
+    /// so that together they cover about the same share of the image and a ray meets about one:
+    /// a frame's cost should then stay with the pixels covered, whatever `n` is.
+    pub fn bubble_layer(n: usize) -> Scene {
+        let mut scene = Scene::builtin();
+        let template = scene.bubbles[0];
+        // 7 x 3.6 scene units seen at about 6 units; n pi r^2 = 8 of its 25.
+        let radius = (8.0 / (std::f32::consts::PI * n as f32)).sqrt().min(1.2);
+        scene.bubbles = (0..n)
+            .map(|i| {
+                let weyl = |a: f32| (0.5 + i as f32 * a).fract();
+                let center = Vec3::new(
+                    (weyl(0.754_877_7) - 0.5) * 7.0,
+                    (weyl(0.569_840_3) - 0.5) * 3.6,
+                    -weyl(0.1) * radius,
+                );
+                Bubble { center, radius, ..template }
+            })
+            .collect();
+        scene
+    }
+
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
         let text =
             std::fs::read_to_string(path).map_err(|source| SceneError::Read { path: path.into(), source })?;

@@ -85,8 +85,8 @@ fn pixel_bounds(view: &View, b: &BubbleData) -> Option<[u32; 4]> {
 mod tests {
     use super::*;
     use crate::camera::sample_offset;
+    use crate::crossing::shell_crossing;
     use crate::scene::Scene;
-    use crate::trace::shell_crossing;
     use bytemuck::Zeroable;
 
     #[test]

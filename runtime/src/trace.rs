@@ -4,90 +4,17 @@
 
 use crate::bvh::Bvh;
 use crate::camera::{sample_offset, View};
+use crate::crossing::{shell_crossing, Crossing};
 use crate::env::EnvMap;
 use crate::film::FilmShading;
+use crate::frame::Aov;
 use crate::layout::BubbleData;
 use crate::noise::{thickness_nm, NoiseFilm};
 use glam::Vec3;
 
-/// What a pixel holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Aov {
-    /// Scene-referred linear radiance.
-    Beauty,
-    /// Film thickness at the first crossing, in micrometres (0 where no bubble).
-    Thickness,
-    /// RGB reflectance factor of the first film crossed (0 where no bubble).
-    Reflectance,
-}
-
-impl Aov {
-    const ALL: [Aov; 3] = [Aov::Beauty, Aov::Thickness, Aov::Reflectance];
-
-    /// The shader's `params.aov`.
-    pub fn code(self) -> u32 {
-        self as u32
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Aov::Beauty => "beauty",
-            Aov::Thickness => "thickness",
-            Aov::Reflectance => "reflectance",
-        }
-    }
-}
-
-impl std::str::FromStr for Aov {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Aov::ALL
-            .into_iter()
-            .find(|a| a.name() == s)
-            .ok_or_else(|| format!("unknown AOV '{s}' (expected beauty, thickness or reflectance)"))
-    }
-}
-
 /// Film crossings followed along one ray, front to back; beyond this a ray goes on unshaded
 /// (it would take 16 bubbles in a row).
 pub const MAX_CROSSINGS: u32 = 32;
-
-/// A ray meeting a bubble's film.
-#[derive(Clone, Copy, Debug)]
-pub struct Crossing {
-    pub t: f32,
-    pub bubble: u32,
-}
-
-/// Where a ray (unit `dir`) meets bubble `b`'s shell beyond `t_min` (negative: never); twin of
-/// `shell_crossing`. The discriminant comes from the ray's closest approach to the centre, and
-/// the nearer root from the farther one, as in Haines et al., "Precision Improvements for
-/// Ray/Sphere Intersection" (Ray Tracing Gems, 2019, ch. 7): the textbook b^2 - c loses the
-/// discriminant of a small, distant bubble to cancellation, so its silhouette would depend on
-/// rounding.
-pub fn shell_crossing(b: &BubbleData, origin: Vec3, dir: Vec3, t_min: f32) -> f32 {
-    let oc = origin - Vec3::from_array(b.center);
-    let half_b = oc.dot(dir);
-    let closest = oc - dir * half_b;
-    let disc = b.radius * b.radius - closest.dot(closest);
-    if disc < 0.0 {
-        return -1.0;
-    }
-    let root = disc.sqrt();
-    let far = -half_b - if half_b < 0.0 { -root } else { root };
-    if far == 0.0 {
-        return -1.0;
-    }
-    let near = (oc.dot(oc) - b.radius * b.radius) / far;
-    let (t0, t1) = (near.min(far), near.max(far));
-    if t0 > t_min {
-        t0
-    } else if t1 > t_min {
-        t1
-    } else {
-        -1.0
-    }
-}
 
 /// Everything the tracer reads, for one frame.
 pub struct Tracer<'a> {

@@ -1,0 +1,45 @@
+//! Run time against error (`thinfilm-bench`): every film method's cost per evaluation (on the CPU,
+//! and in a GPU film-only pass), its cost per frame of the default scene, and the error of its
+//! reflectance AOV against the CPU's direct 1 nm spectral sum; then frame cost against the number
+//! of bubbles, and the gain of each skip, timed with it on and off. The renderer library knows
+//! nothing of this crate.
+
+pub mod film_pass;
+pub mod frames;
+pub mod methods;
+pub mod plot;
+pub mod scaling;
+pub mod skips;
+pub mod tables;
+
+use thinfilm_render::gpu::{Gpu, GpuError};
+use thinfilm_render::prepare::PrepareError;
+use thinfilm_render::scene::Scene;
+
+pub struct Report {
+    pub methods: Vec<methods::Row>,
+    pub scaling: Vec<scaling::ScaleRow>,
+    pub skips: Vec<skips::SkipRow>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error(transparent)]
+    Prepare(#[from] PrepareError),
+    #[error("writing a LUT for the benchmark: {0}")]
+    Lut(#[from] thinfilm_bake::lut_file::LutError),
+    #[error(transparent)]
+    Plot(#[from] plot::PlotError),
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Measures every method on `scene`, then the scaling and the skips, reporting progress to `log`.
+pub fn run(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Report, BenchError> {
+    let methods = methods::method_rows(gpu, scene, log)?;
+    let scaling = scaling::scaling_rows(gpu, log)?;
+    let skips = skips::skip_rows(gpu, scene, log)?;
+    Ok(Report { methods, scaling, skips })
+}
