@@ -1,5 +1,6 @@
-// Environment probe lookups. Each function is the twin of one in runtime/src/env.rs, so the GPU
-// and the CPU reference path read the same radiance: change them together.
+// Environment probe lookups. Each function is the twin of one in runtime/src/env/sample.rs, so
+// the GPU and the CPU reference path read the same radiance: change them together (the renderer
+// tests `render::gpu_and_cpu_agree_from_the_lut` and `env` unit tests hold them).
 // Functions only (no bindings, no entry points): this file is concatenated with the others.
 
 const ENV_PI: f32 = 3.14159265358979;

@@ -2,8 +2,9 @@
 // for a film with air on both sides (r23 = -r12, so r123 = R12 and the round trip shifts no
 // phase). L. Belcour and P. Barla, "A Practical Extension to Microfacet Theory for the Modeling of
 // Varying Iridescence", ACM Transactions on Graphics 36(4), 2017. The f64 twin is `belcour_rgb` in
-// bake/src/belcour.rs; its test `wgsl_constants_equal_the_rust_table` keeps the constants below
-// equal to its `SENSITIVITY_FIT`, `HARMONICS` and XYZ-to-Rec.709 matrix.
+// bake/src/belcour.rs; the test `shader_twins::belcour_wgsl_constants_equal_the_rust_table`
+// keeps the constants below equal to its `SENSITIVITY_FIT`, `HARMONICS` and XYZ-to-Rec.709
+// matrix, and `shader_twins::belcour_shader_matches_the_f64_core` holds the two together.
 
 // The paper's Gaussian fits of the colour matching functions' Fourier transforms (`evalSensitivity`
 // in its supplemental code), in SI units: (val, pos, var) for X, Y, Z and X's second lobe, and the

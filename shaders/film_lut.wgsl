@@ -1,11 +1,16 @@
 // Film colour from the baked LUT. Twin of `Lut::sample` in bake/src/lut.rs: an explicit bilinear
 // filter of four texel loads in f32, so the CPU can return exactly what this returns (a filtering
 // sampler's sub-texel precision is left to the hardware). See bake/MODEL.md, "The lookup table".
+// The test `shader_twins::the_film_only_pass_evaluates_the_film_methods` holds the two to 1e-6.
 
-// u in [0, 1] of x on an axis mapping (0 linear, 1 sqrt); twin of `Axis::u_f32`.
+// `Axis::code`: how samples are spaced along a LUT axis.
+const LUT_AXIS_LINEAR: u32 = 0u;
+const LUT_AXIS_SQRT: u32 = 1u;
+
+// u in [0, 1] of x on an axis mapping; twin of `Axis::u_f32`.
 fn lut_axis_u(x: f32, axis: u32, range: vec2<f32>) -> f32 {
     var v = vec3<f32>(x, range.x, range.y);
-    if axis == 1u {
+    if axis == LUT_AXIS_SQRT {
         v = sqrt(max(v, vec3<f32>(0.0)));
     }
     return clamp((v.x - v.y) / (v.z - v.y), 0.0, 1.0);

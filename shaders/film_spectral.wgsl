@@ -1,6 +1,6 @@
 // Film colour from the direct spectral sum, in f32: bake/MODEL.md Eq. 1-11 for a film with the
 // same medium on both sides (a bubble: r23 = -r12, so q = r12^2 and B are real). The f64 twin is
-// `Spectrum::film_rgb` in bake/src/spectral.rs; the test `gpu::spectral_shader_matches_the_f64_core`
+// `Spectrum::film_rgb` in bake/src/spectral.rs; the test `shader_twins::spectral_shader_matches_the_f64_core`
 // bounds their difference.
 
 struct SpectralSample {

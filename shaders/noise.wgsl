@@ -1,6 +1,6 @@
 // Film thickness over a bubble: gradient-noise fBm with a domain warp that flows with time, and
 // gravity drainage. Twin of runtime/src/noise.rs: the same operations in the same order in f32,
-// checked against each other by the test `gpu::noise_matches_the_cpu_twin`.
+// checked against each other by the test `shader_twins::noise_matches_the_cpu_twin`.
 
 // The cell folding of Teschner et al. ("Optimized Spatial Hashing for Collision Detection of
 // Deformable Objects", VMV 2003), with + for their xor so that the neighbours of a cell are one

@@ -8,8 +8,18 @@
 // with the film code; choices that hold for a whole run are pipeline constants, so unused code is
 // compiled out.
 
-// `FilmMethod::code`: 0 LUT, 1 a list of wavelength samples, 2 constant, 3 Belcour & Barla.
-override FILM_METHOD: u32 = 0u;
+// `FilmMethod::code`: how a film is coloured. The Rust test `layout::tests::shader_codes_match_the_rust_enums`
+// keeps these equal to the enums' codes.
+const FILM_LUT: u32 = 0u;
+// A list of wavelength samples: the spectral sums and rgb3.
+const FILM_SPECTRAL: u32 = 1u;
+const FILM_CONSTANT: u32 = 2u;
+const FILM_BELCOUR: u32 = 3u;
+override FILM_METHOD: u32 = FILM_LUT;
+// `Aov::code`: what `params.aov` asks a pixel to hold.
+const AOV_BEAUTY: u32 = 0u;
+const AOV_THICKNESS: u32 = 1u;
+const AOV_REFLECTANCE: u32 = 2u;
 // Whether a reflected ray can meet another bubble (false: only the shell it leaves).
 override REFLECTION_TESTS: bool = true;
 // Output words per pixel: 2 (RGBA half) or 4 (RGBA f32).
@@ -160,11 +170,11 @@ const FILM_CONSTANT_REFLECTANCE: f32 = 0.04;
 
 // Twin of `FilmShading::reflectance`, by `FILM_METHOD`.
 fn film_reflectance(b: Bubble, d_nm: f32, cos_theta: f32) -> vec3<f32> {
-    if FILM_METHOD == 1u {
+    if FILM_METHOD == FILM_SPECTRAL {
         return film_spectral(d_nm, cos_theta, b.film_ior);
-    } else if FILM_METHOD == 2u {
+    } else if FILM_METHOD == FILM_CONSTANT {
         return vec3<f32>(FILM_CONSTANT_REFLECTANCE);
-    } else if FILM_METHOD == 3u {
+    } else if FILM_METHOD == FILM_BELCOUR {
         return film_belcour(d_nm, cos_theta, b.film_ior);
     }
     return lut_sample(b.film_layer, d_nm, cos_theta);
@@ -187,7 +197,7 @@ fn shade_crossing(origin: vec3<f32>, dir: vec3<f32>, hit: Crossing, footprint: f
     let film = NoiseFilm(b.thickness_min_nm, b.thickness_max_nm, b.noise_scale, b.noise_octaves,
         b.noise_speed, b.drainage, b.seed);
     var d_nm = 0.0;
-    if FILM_METHOD != 2u {
+    if FILM_METHOD != FILM_CONSTANT {
         d_nm = noise_thickness_nm(normal, film, params.time);
     }
     let reflectance = film_reflectance(b, d_nm, cos_theta);
@@ -298,7 +308,7 @@ fn background(@builtin(workgroup_id) group: vec3<u32>, @builtin(num_workgroups) 
         return;
     }
     var sum = vec3<f32>(0.0);
-    if params.aov == 0u {
+    if params.aov == AOV_BEAUTY {
         for (var s = 0u; s < params.samples; s++) {
             sum += env_lookup(primary_ray(pixel.x, pixel.y, sample_offset(s)), params.pixel_angle);
         }
@@ -317,9 +327,9 @@ fn bubbles_covered(@builtin(workgroup_id) group: vec3<u32>, @builtin(num_workgro
     var sum = vec3<f32>(0.0);
     for (var s = 0u; s < params.samples; s++) {
         let p = trace_primary(primary_ray(pixel.x, pixel.y, sample_offset(s)));
-        if params.aov == 1u {
+        if params.aov == AOV_THICKNESS {
             sum += vec3<f32>(p.thickness_nm / 1000.0);
-        } else if params.aov == 2u {
+        } else if params.aov == AOV_REFLECTANCE {
             sum += p.reflectance;
         } else {
             sum += p.radiance;

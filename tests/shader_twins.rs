@@ -187,3 +187,36 @@ fn the_film_only_pass_evaluates_the_film_methods() {
         assert!(worst < bound, "{}: the pass differs from the CPU by {worst}", method.name());
     }
 }
+
+#[test]
+fn belcour_wgsl_constants_equal_the_rust_table() {
+    use thinfilm_bake::belcour::{xyz_to_rec709_e, HARMONICS, SENSITIVITY_FIT};
+    let source = include_str!("../shaders/film_belcour.wgsl");
+    let constant = |name: &str| -> Vec<f64> {
+        let start = source.find(&format!("const {name}: ")).unwrap_or_else(|| panic!("no {name}"));
+        let value = &source[start..][..source[start..].find(';').unwrap()];
+        let value = value.split_once('=').unwrap().1.trim();
+        let value = value.trim_end_matches('u').trim_start_matches("mat3x3<f32>(").trim_end_matches(')');
+        value.split(',').filter(|v| !v.trim().is_empty()).map(|v| v.trim().parse().unwrap()).collect()
+    };
+    let mut expected = Vec::new();
+    for (lobe, name) in SENSITIVITY_FIT.lobes.iter().zip(["X", "Y", "Z", "X2"]) {
+        assert_eq!(lobe.channel, ["X", "Y", "Z"].iter().position(|c| name.starts_with(c)).unwrap());
+        expected.push((format!("BELCOUR_{name}_VAL"), lobe.amplitude));
+        expected.push((format!("BELCOUR_{name}_POS"), lobe.wavenumber_per_m));
+        expected.push((format!("BELCOUR_{name}_VAR"), lobe.variance_per_m2));
+    }
+    expected.push(("BELCOUR_Y_INTEGRAL_M".into(), SENSITIVITY_FIT.y_integral_m));
+    for (name, value) in &expected {
+        assert_eq!(constant(name), [*value], "{name}");
+    }
+    // Every f32 constant of the file is one of these.
+    assert_eq!(source.matches(": f32 = ").count(), expected.len());
+    assert_eq!(constant("BELCOUR_HARMONICS"), [HARMONICS as f64]);
+    // The matrix to ten digits, by columns.
+    let matrix = constant("BELCOUR_XYZ_TO_RGB");
+    for (got, want) in matrix.iter().zip(xyz_to_rec709_e().to_cols_array()) {
+        assert!((got - want).abs() <= 1e-9 * want.abs(), "{matrix:?}");
+    }
+    assert_eq!(matrix.len(), 9);
+}

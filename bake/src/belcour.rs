@@ -64,7 +64,7 @@ pub struct SensitivityFit {
 /// (`evalSensitivity` in supplemental-code.zip, hal-01518344; the lobes as (channel, val, pos,
 /// var), and the divisor): the values that KHR_materials_iridescence's implementation notes
 /// repeat. `shaders/film_belcour.wgsl` holds the same numbers, which the test
-/// `wgsl_constants_equal_the_rust_table` keeps equal.
+/// `shader_twins::belcour_wgsl_constants_equal_the_rust_table` keeps equal.
 pub const SENSITIVITY_FIT: SensitivityFit = SensitivityFit {
     lobes: [
         lobe(0, 5.4856e-13, 1.6810e6, 4.3278e9),
@@ -186,7 +186,7 @@ impl Harmonics {
 }
 
 /// XYZ to linear Rec.709 with the white scaled to the equal-energy white of the CIE tables.
-fn xyz_to_rec709_e() -> DMat3 {
+pub fn xyz_to_rec709_e() -> DMat3 {
     static MATRIX: OnceLock<DMat3> = OnceLock::new();
     *MATRIX.get_or_init(|| rec709_to_xyz(equal_energy_white()).inverse())
 }
@@ -413,37 +413,5 @@ mod tests {
         }
         println!("tristimulus values over the white's: {lowest:.3e}..{highest:.6}");
         assert!(lowest >= -1e-3 && highest <= 1.0 + 1e-3, "{lowest} {highest}");
-    }
-
-    #[test]
-    fn wgsl_constants_equal_the_rust_table() {
-        let source = include_str!("../../shaders/film_belcour.wgsl");
-        let constant = |name: &str| -> Vec<f64> {
-            let start = source.find(&format!("const {name}: ")).unwrap_or_else(|| panic!("no {name}"));
-            let value = &source[start..][..source[start..].find(';').unwrap()];
-            let value = value.split_once('=').unwrap().1.trim();
-            let value = value.trim_end_matches('u').trim_start_matches("mat3x3<f32>(").trim_end_matches(')');
-            value.split(',').filter(|v| !v.trim().is_empty()).map(|v| v.trim().parse().unwrap()).collect()
-        };
-        let mut expected = Vec::new();
-        for (lobe, name) in SENSITIVITY_FIT.lobes.iter().zip(["X", "Y", "Z", "X2"]) {
-            assert_eq!(lobe.channel, ["X", "Y", "Z"].iter().position(|c| name.starts_with(c)).unwrap());
-            expected.push((format!("BELCOUR_{name}_VAL"), lobe.amplitude));
-            expected.push((format!("BELCOUR_{name}_POS"), lobe.wavenumber_per_m));
-            expected.push((format!("BELCOUR_{name}_VAR"), lobe.variance_per_m2));
-        }
-        expected.push(("BELCOUR_Y_INTEGRAL_M".into(), SENSITIVITY_FIT.y_integral_m));
-        for (name, value) in &expected {
-            assert_eq!(constant(name), [*value], "{name}");
-        }
-        // Every f32 constant of the file is one of these.
-        assert_eq!(source.matches(": f32 = ").count(), expected.len());
-        assert_eq!(constant("BELCOUR_HARMONICS"), [HARMONICS as f64]);
-        // The matrix to ten digits, by columns.
-        let matrix = constant("BELCOUR_XYZ_TO_RGB");
-        for (got, want) in matrix.iter().zip(xyz_to_rec709_e().to_cols_array()) {
-            assert!((got - want).abs() <= 1e-9 * want.abs(), "{matrix:?}");
-        }
-        assert_eq!(matrix.len(), 9);
     }
 }

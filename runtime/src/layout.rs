@@ -146,6 +146,38 @@ mod tests {
         assert_eq!(members, rust);
     }
 
+    /// The value of the WGSL `const NAME: u32`.
+    fn shader_u32(module: &naga::Module, name: &str) -> u32 {
+        let (_, constant) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("the shader declares {name}"));
+        match module.global_expressions[constant.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref other => panic!("{name} is {other:?}, not a u32 literal"),
+        }
+    }
+
+    #[test]
+    fn shader_codes_match_the_rust_enums() {
+        use crate::film::FilmMethod;
+        use crate::frame::Aov;
+        use thinfilm_bake::lut::Axis;
+        let module = naga::front::wgsl::parse_str(crate::gpu::SHADER_SOURCE).expect("the shader parses");
+        let code = |name| shader_u32(&module, name);
+        assert_eq!(code("FILM_LUT"), FilmMethod::Lut.code());
+        assert_eq!(code("FILM_SPECTRAL"), FilmMethod::Spectral(None).code());
+        assert_eq!(code("FILM_SPECTRAL"), FilmMethod::Rgb3.code());
+        assert_eq!(code("FILM_CONSTANT"), FilmMethod::None.code());
+        assert_eq!(code("FILM_BELCOUR"), FilmMethod::Belcour.code());
+        assert_eq!(code("AOV_BEAUTY"), Aov::Beauty.code());
+        assert_eq!(code("AOV_THICKNESS"), Aov::Thickness.code());
+        assert_eq!(code("AOV_REFLECTANCE"), Aov::Reflectance.code());
+        assert_eq!(code("LUT_AXIS_LINEAR"), Axis::Linear.code());
+        assert_eq!(code("LUT_AXIS_SQRT"), Axis::Sqrt.code());
+    }
+
     #[test]
     fn bvh_nodes_match_the_shader() {
         let (size, members) = shader_layout("BvhNode");
