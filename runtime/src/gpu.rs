@@ -153,15 +153,7 @@ impl<'g> GpuRenderer<'g> {
             buffer(device, "spectral", bytemuck::cast_slice(&spectral), wgpu::BufferUsages::STORAGE);
         let env = upload_env(gpu, prepared);
         let env_view = env.create_view(&Default::default());
-        let env_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("env"),
-            address_mode_u: wgpu::AddressMode::Repeat,
-            address_mode_v: wgpu::AddressMode::ClampToEdge,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Linear,
-            ..Default::default()
-        });
+        let env_sampler = env_sampler(device);
         let lut = upload_luts(gpu, prepared);
         let lut_view = lut.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
@@ -372,6 +364,19 @@ pub fn buffer(
 ) -> wgpu::Buffer {
     use wgpu::util::DeviceExt;
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+}
+
+/// Trilinear, longitude repeating and latitude clamped: the lookups `EnvMap::sample` emulates.
+fn env_sampler(device: &wgpu::Device) -> wgpu::Sampler {
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("env"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    })
 }
 
 fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {

@@ -69,19 +69,7 @@ pub(super) fn draw(points: &[PlotPoint], title: &str, canvas: Canvas<'_>) -> Dra
     root.draw(&Text::new(jnd_text, (jnd_box.x0, jnd_box.y0), jnd_style)).map_err(err)?;
     taken.push((jnd_box, TEXT));
 
-    // Markers: dominated points in blue, the front in the Pareto colour on top.
-    chart
-        .draw_series(points.iter().filter(|p| !p.pareto).map(|p| {
-            Circle::new((p.ns_per_eval, p.max_de), MARKER_RADIUS, OTHER_COLOUR.filled().stroke_width(1))
-        }))
-        .map_err(err)?;
-    chart
-        .draw_series(
-            front
-                .iter()
-                .map(|p| Circle::new((p.ns_per_eval, p.max_de), MARKER_RADIUS, PARETO_COLOUR.filled())),
-        )
-        .map_err(err)?;
+    draw_markers(&mut chart, points, &front)?;
 
     // The legend goes in whichever corner of the plot is least crowded.
     let legend = legend_entries(points, front.len());
@@ -256,5 +244,26 @@ fn draw_labels(
             .map_err(err)?;
         taken.push((place, TEXT));
     }
+    Ok(())
+}
+
+/// Markers: dominated points in blue, the front in the Pareto colour on top.
+fn draw_markers(
+    chart: &mut ChartContext<'_, Canvas<'_>, LogLog>,
+    points: &[PlotPoint],
+    front: &[&PlotPoint],
+) -> DrawResult<()> {
+    chart
+        .draw_series(points.iter().filter(|p| !p.pareto).map(|p| {
+            Circle::new((p.ns_per_eval, p.max_de), MARKER_RADIUS, OTHER_COLOUR.filled().stroke_width(1))
+        }))
+        .map_err(err)?;
+    chart
+        .draw_series(
+            front
+                .iter()
+                .map(|p| Circle::new((p.ns_per_eval, p.max_de), MARKER_RADIUS, PARETO_COLOUR.filled())),
+        )
+        .map_err(err)?;
     Ok(())
 }
