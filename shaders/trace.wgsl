@@ -1,6 +1,7 @@
-// The bubble tracer. Twin of runtime/src/trace.rs, bvh.rs and camera.rs, function for function. A
-// bubble is a thin spherical shell: at every film crossing it reflects R times the radiance from
-// the mirror direction and passes (1 - R) straight on, unbent.
+// The bubble tracer. Twin of runtime/src/trace.rs, crossing.rs, bvh.rs and camera.rs, function
+// for function (runtime/MODEL.md lists every pair and the test that holds it). A bubble is a thin
+// spherical shell: at every film crossing it reflects R times the radiance from the mirror
+// direction and passes (1 - R) straight on, unbent.
 //
 // A frame is two dispatches over 8x8 pixel tiles (runtime/src/tiles.rs): `background` for the
 // tiles no bubble covers (the environment only) and `bubbles_covered` for the rest. Software
@@ -72,7 +73,7 @@ struct Bubble {
     pad2: f32,
 }
 
-// Twin of `bvh::Node`: a box; a leaf holds one bubble. Nodes are in depth-first order, and `skip`
+// Twin of `layout::BvhNode`: a box; a leaf holds one bubble. Nodes are in depth-first order, and `skip`
 // is the node after this one's subtree.
 struct BvhNode {
     lo: vec3<f32>,
@@ -92,7 +93,7 @@ struct BvhNode {
 @group(0) @binding(8) var<storage, read> nodes: array<BvhNode>;
 
 const MAX_CROSSINGS: u32 = 32u;
-// Twin of `bvh::NO_BUBBLE`.
+// Twin of `layout::NO_BUBBLE`.
 const NO_BUBBLE: u32 = 0xffffffffu;
 
 // Twin of `View::ray`.
