@@ -123,6 +123,34 @@ fn gpu_lut_matches_the_cpu_spectral_reference() {
     assert!(p99 <= 0.043 && max <= 0.060, "dE2000 p99 {p99:.3}, max {max:.3}");
 }
 
+/// The built-in scene's films share one stack, so its LUT array holds one film: on GL that array
+/// was once created as a plain 2D texture and read as zero, and no bubble reflected anything.
+#[test]
+fn a_scene_of_one_film_reflects_the_same_on_gpu_and_cpu() {
+    let scene = Scene::builtin();
+    let s = settings(320, 180, 1, FilmMethod::Lut, Aov::Reflectance);
+    let prepared = thinfilm_render::prepare::Prepared::new(&scene, &s).unwrap();
+    assert_eq!(prepared.luts.len(), 1, "the built-in bubbles share one film");
+    let (gpu, cpu) = (render_gpu(&scene, &s, 0.0), render_on_cpu(&scene, &s, 0.0));
+    let films = |f: &Frame| f.pixels.iter().filter(|p| **p != [0.0; 3]).count();
+    let (gpu_films, cpu_films) = (films(&gpu), films(&cpu));
+    let max = gpu
+        .pixels
+        .iter()
+        .zip(&cpu.pixels)
+        .flat_map(|(g, c)| g.iter().zip(c).map(|(a, b)| (a - b).abs()))
+        .fold(0.0, f32::max);
+    eprintln!("one-film reflectance AOV: {gpu_films} film pixels on the GPU, {cpu_films} on the CPU, max difference {max:.2e}");
+    assert!(cpu_films > 5000, "the bubbles cover {cpu_films} pixels");
+    assert!(
+        gpu_films.abs_diff(cpu_films) <= cpu_films / 1000,
+        "{gpu_films} film pixels on the GPU, {cpu_films} on the CPU"
+    );
+    // Both paths sample the same f32 LUT with the same bilinear code (`shader_twins` holds them
+    // within 1e-6); what is left is the thickness noise, compiled differently on each side.
+    assert!(max <= 2e-3, "reflectance differs by {max}");
+}
+
 #[test]
 fn bubbles_vanish_in_a_uniform_environment() {
     let mut scene = with_env(Scene::builtin(), EnvSource::Color([0.5, 0.5, 0.5]));

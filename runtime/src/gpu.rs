@@ -95,9 +95,10 @@ impl Gpu {
         limit("image height", prepared.view.height as u64, max_2d)?;
         limit("environment width", prepared.env.levels[0].width as u64, max_2d)?;
         limit("LUT width", prepared.luts[0].spec.width as u64, max_2d)?;
+        let spec = prepared.luts[0].spec;
         limit(
             "LUT layers (distinct films)",
-            prepared.luts.len() as u64,
+            lut_layers(prepared.luts.len(), spec.width, spec.height) as u64,
             limits.max_texture_array_layers as u64,
         )?;
         let storage = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
@@ -451,6 +452,21 @@ fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     texture
 }
 
+/// Layers of the LUT texture array: one per film, and never a count that a backend may create as
+/// anything but a 2D array. wgpu's GL backend cannot be told a texture's view dimension and
+/// guesses it from the layer count (wgpu-hal `gles::Texture::get_info_from_desc`; wgpu issues
+/// 2161, 4665, 7428): one layer makes a plain 2D texture, which the shader's `texture_2d_array`
+/// reads as zero (no film reflects), and a multiple of six on a square texture a cube map. The
+/// spare layer is never read.
+pub(crate) fn lut_layers(films: usize, width: usize, height: usize) -> u32 {
+    let layers = (films as u32).max(2);
+    if width == height && layers % 6 == 0 {
+        layers + 1
+    } else {
+        layers
+    }
+}
+
 /// All films' LUTs as layers of one texture array, in the file's precision (read with
 /// `textureLoad`, so float LUTs need no filterable format).
 pub(crate) fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
@@ -462,7 +478,7 @@ pub(crate) fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     let size = wgpu::Extent3d {
         width: spec.width as u32,
         height: spec.height as u32,
-        depth_or_array_layers: prepared.luts.len() as u32,
+        depth_or_array_layers: lut_layers(prepared.luts.len(), spec.width, spec.height),
     };
     let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("lut"),
@@ -499,4 +515,21 @@ pub(crate) fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
         );
     }
     texture
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lut_layers;
+
+    #[test]
+    fn the_lut_array_never_has_a_layer_count_a_backend_takes_for_another_kind() {
+        for films in 1..=40 {
+            for (width, height) in [(1024, 256), (64, 64)] {
+                let layers = lut_layers(films, width, height);
+                assert!(layers as usize >= films.max(2), "{films} films: {layers} layers");
+                let cube_compatible = width == height && layers % 6 == 0;
+                assert!(!cube_compatible, "{films} films, {width}x{height}: {layers} layers");
+            }
+        }
+    }
 }
