@@ -5,7 +5,7 @@ use glam::{DVec3, Vec3};
 use thinfilm_bake::{Illuminant, Spectrum};
 use thinfilm_render::env::EnvSource;
 use thinfilm_render::film::FilmMethod;
-use thinfilm_render::frame::{srgb_encode, tone_map, Frame};
+use thinfilm_render::frame::Frame;
 use thinfilm_render::prepare::{Settings, Skips};
 use thinfilm_render::scene::{Bubble, Camera, Scene};
 use thinfilm_render::trace::Aov;
@@ -18,11 +18,6 @@ fn bubble(center: Vec3, radius: f32) -> Bubble {
 fn with_env(mut scene: Scene, source: EnvSource) -> Scene {
     scene.environment.source = source;
     scene
-}
-
-/// Display value (tone-mapped, sRGB-encoded, 0..1) of a linear pixel.
-fn display(p: [f32; 3]) -> [f32; 3] {
-    p.map(|c| srgb_encode(tone_map(c)))
 }
 
 /// Pixels on a silhouette: whose first film differs from a neighbour's by over 50 nm of
@@ -50,12 +45,7 @@ fn assert_gpu_matches_cpu(scene: &Scene, s: &Settings, time: f32, label: &str) {
     // stay under 0.1/255: about one step at most, on average (llvmpipe: 0.012/255). A sample that
     // grazes a silhouette can land on either side and move its pixel by up to 1/samples of the edge
     // contrast: at most 1% of the silhouette pixels may differ by more than one 8-bit step.
-    let diffs: Vec<f32> = gpu
-        .pixels
-        .iter()
-        .zip(&cpu.pixels)
-        .map(|(a, b)| display(*a).iter().zip(display(*b)).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max))
-        .collect();
+    let diffs = thinfilm_render::self_check::display_differences(&gpu, &cpu);
     let mean = diffs.iter().sum::<f32>() / diffs.len() as f32;
     let over = diffs.iter().filter(|&&d| d > 1.0 / 255.0).count();
     let silhouette = silhouette_pixels(scene, s, time);

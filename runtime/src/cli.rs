@@ -5,12 +5,14 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use thinfilm_render::adapter::{self, Backend};
 use thinfilm_render::env::{EnvSource, Mapping};
 use thinfilm_render::film::FilmMethod;
 use thinfilm_render::gpu::Gpu;
 use thinfilm_render::prepare::{Prepared, Settings};
-use thinfilm_render::render::{Backend, Renderer};
+use thinfilm_render::render::Renderer;
 use thinfilm_render::scene::Scene;
+use thinfilm_render::self_check;
 use thinfilm_render::trace::Aov;
 
 #[derive(Parser)]
@@ -64,9 +66,20 @@ struct Args {
     /// Frames per second of the animation.
     #[arg(long, default_value_t = 24.0)]
     fps: f32,
-    /// auto (GPU when there is one), gpu, or cpu.
+    /// auto (GPU when there is one), gpu (any GPU, or fail), cpu, or one graphics API: vulkan, gl,
+    /// metal or dx12.
     #[arg(long, default_value = "auto")]
     backend: Backend,
+    /// Render on adapter N of those --list-adapters numbers (for a machine with several GPUs).
+    #[arg(long, value_name = "N")]
+    adapter: Option<usize>,
+    /// Skip the start-up self-check (a tiny fixed scene rendered on the GPU and the CPU and
+    /// compared, about 100 ms on a software adapter), and trust the adapter.
+    #[arg(long)]
+    no_self_check: bool,
+    /// List the GPU adapters wgpu sees (those --backend allows), numbered for --adapter, and exit.
+    #[arg(long)]
+    list_adapters: bool,
     /// Film colour: lut (the baked table), spectral (direct 1 nm spectral sum per pixel: the
     /// reference), spectral:N (N wavelength bins), rgb3 (Airy at three wavelengths as R, G, B),
     /// belcour (Belcour & Barla 2017's analytic integration, under equal-energy light), or none
@@ -123,6 +136,13 @@ pub fn run() -> Result<()> {
     if let Some(Command::Bench { out_dir }) = &args.command {
         return film_bench(out_dir);
     }
+    if args.adapter.is_some() && args.backend == Backend::Cpu {
+        bail!("--adapter picks a GPU adapter; --backend cpu renders on none");
+    }
+    if args.list_adapters {
+        println!("{}", adapter::list(args.backend));
+        return Ok(());
+    }
     thinfilm_render::frame::Format::of(&args.out)?;
     let mut scene = match &args.scene {
         Some(path) => Scene::load(path)?,
@@ -159,28 +179,35 @@ pub fn run() -> Result<()> {
     let started = Instant::now();
     let gpu = match args.backend {
         Backend::Cpu => None,
-        Backend::Gpu => Some(Gpu::new()?),
-        Backend::Auto => match Gpu::new() {
+        // An adapter asked for by number is there or an error, whatever the backend.
+        Backend::Auto if args.adapter.is_none() => match adapter::open(args.backend, None) {
             Ok(gpu) => Some(gpu),
             Err(e) => {
                 eprintln!("thinfilm-render: {e}; rendering on the CPU");
                 None
             }
         },
+        _ => Some(adapter::open(args.backend, args.adapter)?),
     };
+    let (gpu, self_check) = match gpu {
+        Some(gpu) if !args.no_self_check => self_checked(gpu, args.backend)?,
+        gpu => (gpu, None),
+    };
+    let self_check_ms = self_check.as_ref().map_or(0.0, |c| c.ms);
     if let Some(gpu) = &gpu {
         gpu.check_image_size(settings.width, settings.height)?;
     }
-    let device_ms = lap(&started);
+    let device_ms = lap(&started) - self_check_ms;
     let prepared = Prepared::new(&scene, &settings)?;
-    let scene_ms = lap(&started) - device_ms;
+    let scene_ms = lap(&started) - device_ms - self_check_ms;
     let mut renderer = Renderer::new(gpu.as_ref(), &prepared)?;
-    let pipeline_ms = lap(&started) - device_ms - scene_ms;
+    let pipeline_ms = lap(&started) - device_ms - self_check_ms - scene_ms;
     let device = gpu.as_ref().map_or_else(|| "CPU".to_string(), Gpu::describe);
     if args.bench {
         eprintln!(
-            "startup: device {device_ms:.1} ms, scene {scene_ms:.1} ms (environment prefilter, LUTs), \
-             pipeline and uploads {pipeline_ms:.1} ms"
+            "startup: device {device_ms:.1} ms, self-check {}, scene {scene_ms:.1} ms (environment \
+             prefilter, LUTs), pipeline and uploads {pipeline_ms:.1} ms",
+            self_check.map_or_else(|| "off".to_string(), |c| format!("{:.1} ms ({c})", c.ms))
         );
         let (start, end) = args.frames.unwrap_or((0, 100));
         let mut times = Vec::with_capacity((end - start) as usize);
@@ -204,7 +231,7 @@ pub fn run() -> Result<()> {
             pick(0.5),
             pick(0.95),
             times.len(),
-            if gpu.is_some() { "gpu" } else { "cpu" },
+            gpu.as_ref().map_or_else(|| "cpu".to_string(), |g| g.info.backend.to_string()),
             settings.width,
             settings.height,
             settings.samples,
@@ -248,6 +275,23 @@ pub fn run() -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `gpu` if it passes the start-up self-check, and what the check measured. Where it fails, `auto`
+/// renders on the CPU with a notice; a backend that asked for a GPU fails with the message.
+fn self_checked(gpu: Gpu, backend: Backend) -> Result<(Option<Gpu>, Option<self_check::SelfCheck>)> {
+    match self_check::run(&gpu) {
+        Ok(check) => Ok((Some(gpu), Some(check))),
+        Err(e) if backend == Backend::Auto => {
+            eprintln!("thinfilm-render: {e}; rendering on the CPU");
+            let check = match e {
+                self_check::SelfCheckError::Mismatch { check, .. } => Some(check),
+                _ => None,
+            };
+            Ok((None, check))
+        }
+        Err(e) => bail!("{e} (--backend cpu renders on the CPU; --no-self-check on this adapter regardless)"),
+    }
 }
 
 /// Where LUTs baked for films without one are kept: `$THINFILM_CACHE_DIR`, else the user's cache

@@ -26,6 +26,8 @@ pub const SHADER_SOURCE: &str = concat!(
 pub enum GpuError {
     #[error("no GPU adapter found ({0}); use --backend cpu to render on the CPU")]
     NoAdapter(String),
+    #[error("no adapter {index}: wgpu sees {count} here (thinfilm-render --list-adapters numbers them)")]
+    NoSuchAdapter { index: usize, count: usize },
     #[error("the GPU adapter refused a device: {0}")]
     Device(String),
     #[error("{what} {value} exceeds this adapter's limit of {limit} ({adapter})")]
@@ -42,13 +44,12 @@ pub struct Gpu {
 }
 
 impl Gpu {
+    /// The adapter wgpu prefers among those `WGPU_BACKEND` allows (all when unset).
     pub fn new() -> Result<Gpu, GpuError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            ..Default::default()
-        }))
-        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        crate::adapter::open(crate::adapter::Backend::Gpu, None)
+    }
+
+    pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Gpu, GpuError> {
         let info = adapter.get_info();
         // The adapter's own limits, so large frames fit wherever the hardware allows.
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -62,7 +63,7 @@ impl Gpu {
 
     /// "name (backend, device type)", for logs and benchmark lines.
     pub fn describe(&self) -> String {
-        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
+        crate::adapter::describe(&self.info)
     }
 
     /// Refuses an image this device cannot hold, before any work is done.

@@ -2,6 +2,7 @@
 //! the baked LUT (or the direct spectral sum) and a prefiltered HDR environment, on the GPU through
 //! wgpu or on the CPU as the reference.
 
+pub mod adapter;
 pub mod bench_plot;
 pub mod bvh;
 pub mod camera;
@@ -16,5 +17,6 @@ pub mod noise;
 pub mod prepare;
 pub mod render;
 pub mod scene;
+pub mod self_check;
 pub mod tiles;
 pub mod trace;

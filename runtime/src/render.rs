@@ -7,27 +7,6 @@ use crate::tiles::TILE;
 use crate::trace::Tracer;
 use rayon::prelude::*;
 
-/// What `--backend` selects.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Backend {
-    /// The GPU where an adapter exists, else the CPU.
-    Auto,
-    Gpu,
-    Cpu,
-}
-
-impl std::str::FromStr for Backend {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "auto" => Ok(Backend::Auto),
-            "gpu" => Ok(Backend::Gpu),
-            "cpu" => Ok(Backend::Cpu),
-            _ => Err(format!("unknown backend '{s}' (expected auto, gpu or cpu)")),
-        }
-    }
-}
-
 /// The CPU path: every pixel traced in f32 (rayon over rows), the tiles no bubble covers from the
 /// environment alone, as on the GPU. Beauty is stored at the GPU target's half precision so that
 /// both backends hand out identical kinds of frame; the AOVs stay f32.

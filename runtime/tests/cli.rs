@@ -110,3 +110,59 @@ fn a_ten_thousand_frame_animation_keeps_memory_flat() {
     // added 4.9 MiB over the last 9,000 frames; without it the growth was 0.3 MiB.
     assert!(end - warm < 4.0, "resident memory {warm} MiB after 1,000 frames, {end} MiB after 10,000");
 }
+
+#[test]
+fn adapters_are_listed_and_picked_by_number_or_graphics_api() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = render(dir.path(), &["--list-adapters"], &[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let list = text(&out.stdout);
+    let first = list.lines().next().and_then(|l| l.strip_prefix("0: ")).expect("adapter 0 listed");
+    let first_name = first.split(", driver").next().unwrap();
+    let args = ["--width", "32", "--height", "18", "--samples", "1", "--out", "a.png"];
+    let out = render(dir.path(), &[&args[..], &["--backend", "gpu", "--adapter", "0"]].concat(), &[]);
+    assert!(text(&out.stdout).contains(first_name), "{}\n{list}", text(&out.stdout));
+    // CI installs Mesa's software adapters of both APIs; a named API is used whatever
+    // WGPU_BACKEND says.
+    for (backend, named) in [("vulkan", "(Vulkan, "), ("gl", "(Gl, ")] {
+        let out = render(dir.path(), &[&args[..], &["--backend", backend]].concat(), &[]);
+        assert!(out.status.success(), "{backend}: {}", text(&out.stderr));
+        assert!(text(&out.stdout).contains(named), "{backend}: {}", text(&out.stdout));
+    }
+    let out = render(dir.path(), &[&args[..], &["--adapter", "99"]].concat(), &[]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("no adapter 99") && text(&out.stderr).contains("--list-adapters"));
+    let out = render(dir.path(), &[&args[..], &["--backend", "opengl"]].concat(), &[]);
+    assert!(text(&out.stderr).contains("vulkan, gl, metal or dx12"), "{}", text(&out.stderr));
+}
+
+#[test]
+fn an_adapter_that_fails_the_self_check_is_refused_or_replaced_by_the_cpu() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["--width", "32", "--height", "18", "--samples", "1", "--out", "a.png"];
+    // An adapter whose every value is off by 0.02: the hook of `self_check::PERTURB_VAR`.
+    let wrong = [("THINFILM_SELF_CHECK_PERTURB", "0.02")];
+    let out = render(dir.path(), &[&args[..], &["--backend", "gpu"]].concat(), &wrong);
+    let stderr = text(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("fails the start-up self-check against the CPU path: mean display difference"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("a.png").exists());
+    let out = render(dir.path(), &args, &wrong);
+    let stderr = text(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("fails the start-up self-check") && stderr.contains("rendering on the CPU"),
+        "{stderr}"
+    );
+    assert!(text(&out.stdout).contains("CPU)"), "{}", text(&out.stdout));
+    // The check can be turned off, and a right adapter passes it.
+    let out = render(dir.path(), &[&args[..], &["--backend", "gpu", "--no-self-check"]].concat(), &wrong);
+    assert!(out.status.success() && !text(&out.stdout).contains("CPU)"), "{}", text(&out.stderr));
+    let out = render(dir.path(), &[&args[..], &["--bench", "--frames", "2"]].concat(), &[]);
+    let stderr = text(&out.stderr);
+    assert!(out.status.success() && !stderr.contains("fails"), "{stderr}");
+    assert!(stderr.contains("self-check ") && !text(&out.stdout).contains("backend=cpu"), "{stderr}");
+}
