@@ -15,12 +15,14 @@ pub fn repo_path(relative: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(relative)
 }
 
-/// The one device the tests share. CI installs Mesa's software Vulkan driver, so a missing
-/// adapter is a broken setup, not a reason to skip.
+/// The one device the tests share (`WGPU_BACKEND` picks its API). CI installs Mesa's software
+/// Vulkan and GL drivers, so a missing adapter is a broken setup, not a reason to skip.
 pub fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
     GPU.get_or_init(|| {
-        Gpu::new().unwrap_or_else(|e| panic!("{e} (install mesa-vulkan-drivers for the software adapter)"))
+        Gpu::new().unwrap_or_else(|e| {
+            panic!("{e} (install mesa-vulkan-drivers libvulkan1, or libegl1 libgl1-mesa-dri for GL)")
+        })
     })
 }
 

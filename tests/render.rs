@@ -59,19 +59,45 @@ fn assert_gpu_matches_cpu(scene: &Scene, s: &Settings, time: f32, label: &str) {
     assert!(over * 100 <= silhouette, "{label}: {over} pixels differ by more than one 8-bit step");
 }
 
+/// The built-in bubbles before the procedural sky (unturned), smooth at the scale of a texel: what
+/// is left between the paths is the tracer's own arithmetic.
+fn in_the_sky(scene: Scene) -> Scene {
+    let mut scene = with_env(scene, EnvSource::Sky);
+    scene.environment.rotation_deg = 0.0;
+    scene
+}
+
 #[test]
 fn gpu_and_cpu_agree_from_the_lut() {
-    assert_gpu_matches_cpu(
-        &Scene::builtin(),
-        &settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty),
-        1.5,
-        "LUT",
+    let s = settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty);
+    assert_gpu_matches_cpu(&in_the_sky(Scene::builtin()), &s, 1.5, "LUT");
+}
+
+/// The built-in scene as it is shipped, in the city photograph. The hardware sampler filters the
+/// environment with fixed-point weights where the CPU
+/// weighs in f32; on a photo's sharp texel-to-texel edges that moves a pixel by up to 2.9/255
+/// with no bubble in the view at all (0.08/255 on average, 199 of 57,600 pixels over 1/255). So
+/// this frame is held to the goals every adapter is held to at start-up
+/// (`self_check::MAX_MEAN_DIFFERENCE`, `MAX_SHARE_OVER_2`), not to the sky's one step.
+#[test]
+fn the_shipped_scene_renders_the_same_on_gpu_and_cpu_within_the_self_check_goals() {
+    use thinfilm_render::self_check::{display_differences, MAX_MEAN_DIFFERENCE, MAX_SHARE_OVER_2};
+    let (scene, s) = (Scene::builtin(), settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty));
+    let diffs = display_differences(&render_gpu(&scene, &s, 1.5), &render_on_cpu(&scene, &s, 1.5));
+    let mean = diffs.iter().sum::<f32>() / diffs.len() as f32;
+    let over_2 = diffs.iter().filter(|&&d| d > 2.0 / 255.0).count();
+    eprintln!(
+        "GPU vs CPU (shipped scene, city): mean display difference {:.4}/255, {over_2} of {} pixels over 2/255",
+        mean * 255.0,
+        diffs.len()
     );
+    assert!(mean <= MAX_MEAN_DIFFERENCE, "mean display difference {}/255", mean * 255.0);
+    assert!(over_2 as f32 <= MAX_SHARE_OVER_2 * diffs.len() as f32, "{over_2} pixels over 2/255");
 }
 
 #[test]
 fn three_thousand_bubbles_render_the_same_on_gpu_and_cpu() {
-    let scene = thinfilm_render::film_bench::bubble_layer(3000);
+    let scene = in_the_sky(thinfilm_render::film_bench::bubble_layer(3000));
     let s = settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty);
     assert_gpu_matches_cpu(&scene, &s, 0.5, "3000 bubbles");
     // The hierarchy loses no bubble: as many pixels meet a film on both paths, and many do.
@@ -354,9 +380,9 @@ fn every_film_method_renders_the_same_on_gpu_and_cpu() {
 #[test]
 fn skipping_work_changes_no_pixel() {
     // The built-in three bubbles, and one alone (whose reflected rays test only its own shell).
-    let mut single = Scene::builtin();
+    let mut single = in_the_sky(Scene::builtin());
     single.bubbles.truncate(1);
-    for scene in [Scene::builtin(), single] {
+    for scene in [in_the_sky(Scene::builtin()), single] {
         let on = settings(96, 54, 2, FilmMethod::Lut, Aov::Beauty);
         let off = Settings {
             skips: Skips { tiles: false, bvh: false, reflections: false, env_levels: false },

@@ -23,8 +23,8 @@ use thinfilm_render::trace::Aov;
     long_about = "Renders bubbles as thin spherical soap films: each film crossing reflects the \
         environment with the film's interference colour (from a baked LUT or the direct spectral \
         sum) and lets the rest through unbent. Runs headless on any GPU through wgpu, or on the CPU.\n\n\
-        With no options it renders the built-in scene (three bubbles before a procedural sky) to \
-        bubbles.png at 1280x720.",
+        With no options it renders the built-in scene (three bubbles in Poly Haven's CC0 city HDRI, \
+        built into the binary) to bubbles.png at 1280x720.",
     allow_negative_numbers = true,
     args_conflicts_with_subcommands = true
 )]
@@ -34,8 +34,8 @@ struct Args {
     /// Scene file (TOML, see runtime/scenes/example.toml); default: the built-in scene.
     #[arg(long)]
     scene: Option<PathBuf>,
-    /// Environment: sky (built-in), color:R,G,B (uniform radiance), or an .exr/.hdr image.
-    /// Overrides the scene's.
+    /// Environment: city (the built-in scene's CC0 HDRI), sky (procedural), color:R,G,B (uniform
+    /// radiance), or an .exr/.hdr image. Overrides the scene's.
     #[arg(long, value_name = "SPEC")]
     env: Option<String>,
     /// How an --env image maps to directions: equirect (lat-long) or angular (light probe).
@@ -355,7 +355,11 @@ fn film_bench(out_dir: &Path) -> Result<()> {
     eprintln!("benchmark on {adapter} (several minutes)");
     let bar = ProgressBar::new_spinner();
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let report = film_bench::run(&gpu, &Scene::builtin(), &|m| bar.set_message(m.to_string()))?;
+    // On the procedural sky, unturned, as the figures the README shows were measured.
+    let mut scene = Scene::builtin();
+    scene.environment.source = EnvSource::Sky;
+    scene.environment.rotation_deg = 0.0;
+    let report = film_bench::run(&gpu, &scene, &|m| bar.set_message(m.to_string()))?;
     bar.finish_and_clear();
     let markdown = film_bench::markdown(&report);
     std::fs::create_dir_all(out_dir).with_context(|| out_dir.display().to_string())?;

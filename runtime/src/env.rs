@@ -32,7 +32,7 @@ pub const NEGATIVE_TOLERANCE: f32 = 0.1;
 /// rounding while still using the full exponent range.
 const HALF_HEADROOM: f32 = 32768.0;
 
-/// The built-in sky's sun: 35 degrees up, 30 degrees to the right (+X) of the default view (-Z),
+/// The procedural sky's sun: 35 degrees up, 30 degrees to the right (+X) of the default view (-Z),
 /// so it lights the bubble from above and to the side and is visible in its reflection.
 pub const SKY_SUN_DIRECTION: Vec3 = Vec3::new(0.409_576_02, 0.573_576_4, -0.709_406_5);
 
@@ -63,6 +63,9 @@ impl FromStr for Mapping {
 /// Where the environment comes from; the built-in ones let renders and tests run without files.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EnvSource {
+    /// Poly Haven's CC0 "city" HDRI (`runtime/data/envmaps/city_512x256_half.exr`), built into
+    /// the binary: the built-in scene's environment.
+    City,
     /// The procedural daytime sky with a sun (see [`SKY_SUN_DIRECTION`]).
     Sky,
     /// Uniform radiance, for furnace tests and neutral lighting.
@@ -74,10 +77,13 @@ pub enum EnvSource {
 impl FromStr for EnvSource {
     type Err = EnvError;
 
-    /// `sky`, `color:R,G,B`, or else a path to an equirect file (write `./sky` for a file so named).
+    /// `city`, `sky`, `color:R,G,B`, or else a path to an equirect file (write `./sky` for a file
+    /// so named).
     fn from_str(spec: &str) -> Result<Self, Self::Err> {
-        if spec == "sky" {
-            return Ok(EnvSource::Sky);
+        match spec {
+            "city" => return Ok(EnvSource::City),
+            "sky" => return Ok(EnvSource::Sky),
+            _ => {}
         }
         match spec.strip_prefix("color:") {
             Some(components) => parse_color(components)
@@ -190,6 +196,7 @@ fn uv_to_dir(uv: Vec2) -> Vec3 {
 pub fn load(source: &EnvSource, options: &EnvOptions) -> Result<EnvMap, EnvError> {
     validate_options(options)?;
     let base = match source {
+        EnvSource::City => validated(Path::new(CITY_NAME), decode_exr(Path::new(CITY_NAME), CITY_EXR)?)?,
         EnvSource::Sky => sky_level(),
         EnvSource::Color(color) => {
             let color = validate_color(*color).map_err(|reason| EnvError::BadSpec {
@@ -419,20 +426,37 @@ fn read_file(path: &Path) -> Result<EnvLevel, EnvError> {
     if metadata.len() == 0 {
         return Err(EnvError::Empty { path: path.to_owned() });
     }
-    let mut image = if extension == "exr" { read_exr(path)? } else { read_hdr(path)? };
+    let image = if extension == "exr" {
+        let bytes = std::fs::read(path).map_err(|source| EnvError::Io { path: path.to_owned(), source })?;
+        decode_exr(path, &bytes)?
+    } else {
+        read_hdr(path)?
+    };
+    validated(path, image)
+}
+
+/// The built-in city map, and the name its errors would carry.
+const CITY_EXR: &[u8] = include_bytes!("../data/envmaps/city_512x256_half.exr");
+const CITY_NAME: &str = "runtime/data/envmaps/city_512x256_half.exr (built in)";
+
+/// A decoded image whose size and radiance are checked, as every source's base level is.
+fn validated(path: &Path, mut image: EnvLevel) -> Result<EnvLevel, EnvError> {
     check_size(path, image.width, image.height)?;
     sanitize_radiance(path, &mut image)?;
     Ok(image)
 }
 
-fn read_exr(path: &Path) -> Result<EnvLevel, EnvError> {
+/// The first RGB layer of an OpenEXR file's `bytes`; `path` names the file in errors.
+fn decode_exr(path: &Path, bytes: &[u8]) -> Result<EnvLevel, EnvError> {
+    use exr::prelude::{ReadChannels as _, ReadLayers as _};
     let decode_error = |error: exr::error::Error| EnvError::Decode {
         path: path.to_owned(),
         format: "OpenEXR",
         message: error.to_string(),
     };
     // The size comes from the header first so that an absurd one is refused before allocating.
-    let metadata = exr::meta::MetaData::read_from_file(path, false).map_err(decode_error)?;
+    let metadata =
+        exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(decode_error)?;
     let rgb_layer = metadata.headers.iter().find(|header| {
         ["R", "G", "B"].iter().all(|name| header.channels.list.iter().any(|channel| channel.name.eq(name)))
     });
@@ -445,20 +469,25 @@ fn read_exr(path: &Path) -> Result<EnvLevel, EnvError> {
         return Err(EnvError::NoColour { path: path.to_owned(), found: names.join(", ") });
     };
     check_size(path, header.layer_size.width(), header.layer_size.height())?;
-    let image = exr::prelude::read_first_rgba_layer_from_file(
-        path,
-        |resolution, _| EnvLevel {
-            width: resolution.width(),
-            height: resolution.height(),
-            texels: vec![[0.0, 0.0, 0.0, 1.0]; resolution.area()],
-        },
-        // Alpha means nothing for an environment, so it is ignored rather than validated.
-        |level: &mut EnvLevel, position, (r, g, b, _alpha): (f32, f32, f32, f32)| {
-            let index = position.y() * level.width + position.x();
-            level.texels[index] = [r, g, b, 1.0];
-        },
-    )
-    .map_err(decode_error)?;
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |resolution, _| EnvLevel {
+                width: resolution.width(),
+                height: resolution.height(),
+                texels: vec![[0.0, 0.0, 0.0, 1.0]; resolution.area()],
+            },
+            // Alpha means nothing for an environment, so it is ignored rather than validated.
+            |level: &mut EnvLevel, position, (r, g, b, _alpha): (f32, f32, f32, f32)| {
+                let index = position.y() * level.width + position.x();
+                level.texels[index] = [r, g, b, 1.0];
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(decode_error)?;
     Ok(image.layer_data.channel_data.pixels)
 }
 
@@ -565,7 +594,7 @@ fn bilinear_clamped(image: &EnvLevel, uv: Vec2) -> Vec3 {
     lerp(top, bottom, fy)
 }
 
-/// The built-in sky, so that renders without a file still have a horizon, a gradient and a sun to
+/// The procedural sky, so that renders without a file still have a horizon, a gradient and a sun to
 /// reflect.
 fn sky_level() -> EnvLevel {
     let mut texels = vec![[0.0_f32; 4]; SKY_WIDTH * SKY_HEIGHT];
@@ -943,9 +972,21 @@ mod tests {
         assert!("mirrorball".parse::<Mapping>().unwrap_err().to_string().contains("mirrorball"));
     }
 
+    /// The built-in map decodes from the binary to the file's texels, as the file itself does.
+    #[test]
+    fn the_built_in_city_map_is_the_file_in_the_repository() {
+        let options = EnvOptions::default();
+        let built_in = load(&EnvSource::City, &options).unwrap();
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/envmaps/city_512x256_half.exr");
+        let from_file = load(&file(&path, Mapping::Equirect), &options).unwrap();
+        assert_eq!((built_in.levels[0].width, built_in.levels[0].height), (512, 256));
+        assert_eq!(built_in.levels, from_file.levels);
+    }
+
     #[test]
     fn sources_and_mappings_parse() {
         assert_eq!("sky".parse::<EnvSource>().unwrap(), EnvSource::Sky);
+        assert_eq!("city".parse::<EnvSource>().unwrap(), EnvSource::City);
         assert_eq!("color:0.5, 1,2e1".parse::<EnvSource>().unwrap(), EnvSource::Color([0.5, 1.0, 20.0]));
         assert_eq!(
             "maps/Studio.EXR".parse::<EnvSource>().unwrap(),

@@ -139,7 +139,8 @@ impl Scene {
         })
     }
 
-    /// Three bubbles of different sizes and films before the built-in sky.
+    /// Three bubbles of different sizes and films in the built-in city HDRI, turned by 150 degrees:
+    /// the scene `runtime/scenes/city.toml` writes down.
     pub fn builtin() -> Scene {
         let bubble = |center: Vec3, radius: f32, min: f32, max: f32, seed_scale: f32, drainage: f32| Bubble {
             center,
@@ -159,7 +160,7 @@ impl Scene {
                 up: Vec3::Y,
                 fov_y_deg: 40.0,
             },
-            environment: Environment { source: EnvSource::Sky, rotation_deg: 0.0, intensity: 1.0 },
+            environment: Environment { source: EnvSource::City, rotation_deg: 150.0, intensity: 1.0 },
             bubbles: vec![
                 bubble(Vec3::new(-0.3, 0.1, 0.0), 1.25, 20.0, 900.0, 1.3, 0.6),
                 bubble(Vec3::new(1.75, -0.55, 0.8), 0.6, 60.0, 500.0, 2.0, 0.3),
@@ -354,7 +355,7 @@ mod tests {
 
     #[test]
     fn relative_environment_paths_follow_the_scene_file() {
-        let text = example_text().replace("source = \"sky\"", "source = \"maps/city.exr\"");
+        let text = example_text().replace("source = \"city\"", "source = \"maps/city.exr\"");
         let scene = Scene::parse(&text, Path::new("/data/scenes/a.toml")).unwrap();
         assert_eq!(
             scene.environment.source,
