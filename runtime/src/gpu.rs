@@ -461,7 +461,7 @@ fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
 /// spare layer is never read.
 pub(crate) fn lut_layers(films: usize, width: usize, height: usize) -> u32 {
     let layers = (films as u32).max(2);
-    if width == height && layers % 6 == 0 {
+    if width == height && layers.is_multiple_of(6) {
         layers + 1
     } else {
         layers
@@ -528,7 +528,7 @@ mod tests {
             for (width, height) in [(1024, 256), (64, 64)] {
                 let layers = lut_layers(films, width, height);
                 assert!(layers as usize >= films.max(2), "{films} films: {layers} layers");
-                let cube_compatible = width == height && layers % 6 == 0;
+                let cube_compatible = width == height && layers.is_multiple_of(6);
                 assert!(!cube_compatible, "{films} films, {width}x{height}: {layers} layers");
             }
         }
