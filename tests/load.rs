@@ -52,6 +52,28 @@ fn an_output_beyond_the_device_buffer_limit_is_refused_before_any_allocation() {
     assert!(error.contains("output buffer bytes") && error.contains(&storage.to_string()), "{error}");
 }
 
+/// A device with GLES 3.1's minimum of four storage buffers per compute shader (the one adapter
+/// here, its limits lowered) gets no pipeline it cannot bind: it is refused up front, by name, so
+/// that `auto` renders on the CPU instead.
+#[test]
+fn an_adapter_with_too_few_storage_buffers_is_refused_up_front() {
+    use thinfilm_render::adapter::{adapters, Backend};
+    let adapter = adapters(Backend::Gpu).into_iter().next().expect("an adapter");
+    let required_limits = wgpu::Limits { max_storage_buffers_per_shader_stage: 4, ..adapter.limits() };
+    let (device, queue) = pollster::block_on(
+        adapter.request_device(&wgpu::DeviceDescriptor { required_limits, ..Default::default() }),
+    )
+    .unwrap();
+    let small = thinfilm_render::gpu::Gpu { device, queue, info: adapter.get_info() };
+    let prepared =
+        Prepared::new(&Scene::builtin(), &settings(32, 18, 1, FilmMethod::Lut, Aov::Beauty)).unwrap();
+    let error = small.check_limits(&prepared).expect_err("refused").to_string();
+    assert!(
+        error.contains("storage buffers per shader stage 5 exceeds this adapter's limit of 4"),
+        "{error}"
+    );
+}
+
 #[test]
 fn renders_from_several_threads_at_once_agree() {
     let scene = Scene::builtin();

@@ -102,6 +102,18 @@ impl Gpu {
             lut_layers(prepared.luts.len(), spec.width, spec.height) as u64,
             limits.max_texture_array_layers as u64,
         )?;
+        // GLES 3.1 guarantees only four storage buffers to a compute shader; the tracer binds more.
+        let storage_buffers = trace_bindings()
+            .iter()
+            .filter(|b| {
+                matches!(b, wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { .. }, .. })
+            })
+            .count();
+        limit(
+            "storage buffers per shader stage",
+            storage_buffers as u64,
+            limits.max_storage_buffers_per_shader_stage as u64,
+        )?;
         let storage = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
         let pixels = prepared.view.width as u64 * prepared.view.height as u64;
         limit("output buffer bytes", pixels * output_words(prepared) as u64 * 4, storage)?;
@@ -325,8 +337,8 @@ pub(crate) fn read_buffer<T>(
     Ok(value)
 }
 
-/// The tracer's bindings, shared by its two entry points (each uses only some of them).
-fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+/// The tracer's bindings by number, shared by its two entry points (each uses only some of them).
+fn trace_bindings() -> [wgpu::BindingType; 9] {
     use wgpu::{BindingType as B, BufferBindingType as Buf};
     let buffer = |ty| B::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
     let texture = |filterable, view_dimension| B::Texture {
@@ -335,7 +347,7 @@ fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Pipeline
         multisampled: false,
     };
     let read = Buf::Storage { read_only: true };
-    let types = [
+    [
         buffer(Buf::Uniform),
         buffer(read),
         texture(true, wgpu::TextureViewDimension::D2),
@@ -345,8 +357,11 @@ fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Pipeline
         buffer(Buf::Storage { read_only: false }),
         buffer(read),
         buffer(read),
-    ];
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = types
+    ]
+}
+
+fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = trace_bindings()
         .into_iter()
         .enumerate()
         .map(|(i, ty)| wgpu::BindGroupLayoutEntry {
