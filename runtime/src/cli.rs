@@ -6,13 +6,15 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use thinfilm_bake::measure::{elapsed_ms, percentile};
+use thinfilm_render::adapter::{self, Backend};
 use thinfilm_render::env::{EnvSource, Mapping};
 use thinfilm_render::film::FilmMethod;
 use thinfilm_render::frame::Aov;
 use thinfilm_render::gpu::Gpu;
 use thinfilm_render::prepare::{Prepared, Settings};
-use thinfilm_render::render::{Backend, Renderer};
+use thinfilm_render::render::Renderer;
 use thinfilm_render::scene::Scene;
+use thinfilm_render::self_check;
 
 #[derive(Parser)]
 #[command(
@@ -22,16 +24,16 @@ use thinfilm_render::scene::Scene;
     long_about = "Renders bubbles as thin spherical soap films: each film crossing reflects the \
         environment with the film's interference colour (from a baked LUT or the direct spectral \
         sum) and lets the rest through unbent. Runs headless on any GPU through wgpu, or on the CPU.\n\n\
-        With no options it renders the built-in scene (three bubbles before a procedural sky) to \
-        bubbles.png at 1280x720.",
+        With no options it renders the built-in scene (three bubbles in Poly Haven's CC0 city HDRI, \
+        built into the binary) to bubbles.png at 1280x720.",
     allow_negative_numbers = true
 )]
 struct Args {
     /// Scene file (TOML, see runtime/scenes/example.toml); default: the built-in scene.
     #[arg(long)]
     scene: Option<PathBuf>,
-    /// Environment: sky (built-in), color:R,G,B (uniform radiance), or an .exr/.hdr image.
-    /// Overrides the scene's.
+    /// Environment: city (the built-in scene's CC0 HDRI), sky (procedural), color:R,G,B (uniform
+    /// radiance), or an .exr/.hdr image. Overrides the scene's.
     #[arg(long, value_name = "SPEC")]
     env: Option<String>,
     /// How an --env image maps to directions: equirect (lat-long) or angular (light probe).
@@ -62,9 +64,20 @@ struct Args {
     /// Frames per second of the animation.
     #[arg(long, default_value_t = 24.0)]
     fps: f32,
-    /// auto (GPU when there is one), gpu, or cpu.
+    /// auto (GPU when there is one), gpu (any GPU, or fail), cpu, or one graphics API: vulkan, gl,
+    /// metal or dx12.
     #[arg(long, default_value = "auto")]
     backend: Backend,
+    /// Render on adapter N of those --list-adapters numbers (for a machine with several GPUs).
+    #[arg(long, value_name = "N")]
+    adapter: Option<usize>,
+    /// Skip the start-up self-check (a tiny fixed scene rendered on the GPU and the CPU and
+    /// compared, about 100 ms on a software adapter), and trust the adapter.
+    #[arg(long)]
+    no_self_check: bool,
+    /// List the GPU adapters wgpu sees (those --backend allows), numbered for --adapter, and exit.
+    #[arg(long)]
+    list_adapters: bool,
     /// Film colour: lut (the baked table), spectral (direct 1 nm spectral sum per pixel: the
     /// reference), spectral:N (N wavelength bins), rgb3 (Airy at three wavelengths as R, G, B),
     /// belcour (Belcour & Barla 2017's analytic integration, under equal-energy light), or none
@@ -106,6 +119,13 @@ fn frame_path(out: &Path, i: u32) -> PathBuf {
 
 pub fn run() -> Result<()> {
     let args = Args::parse();
+    if args.adapter.is_some() && args.backend == Backend::Cpu {
+        bail!("--adapter picks a GPU adapter; --backend cpu renders on none");
+    }
+    if args.list_adapters {
+        println!("{}", adapter::list(args.backend));
+        return Ok(());
+    }
     let scene = scene_of(&args)?;
     check(&args, &scene)?;
     let settings = Settings {
@@ -114,29 +134,29 @@ pub fn run() -> Result<()> {
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };
     let started = Instant::now();
-    let gpu = open_device(args.backend)?;
+    let (gpu, self_check) = match open_device(&args)? {
+        Some(gpu) if !args.no_self_check => self_checked(gpu, args.backend)?,
+        gpu => (gpu, None),
+    };
+    let self_check_ms = self_check.as_ref().map_or(0.0, |c| c.ms);
     if let Some(gpu) = &gpu {
         gpu.check_image_size(settings.width, settings.height)?;
     }
-    let device_ms = elapsed_ms(started);
+    let device_ms = elapsed_ms(started) - self_check_ms;
     let prepared = Prepared::new(&scene, &settings)?;
-    let scene_ms = elapsed_ms(started) - device_ms;
+    let scene_ms = elapsed_ms(started) - device_ms - self_check_ms;
     let mut renderer = Renderer::new(gpu.as_ref(), &prepared)?;
-    let pipeline_ms = elapsed_ms(started) - device_ms - scene_ms;
+    let pipeline_ms = elapsed_ms(started) - device_ms - self_check_ms - scene_ms;
     let device = gpu.as_ref().map_or_else(|| "CPU".to_string(), Gpu::describe);
     if args.bench {
         eprintln!(
-            "startup: device {device_ms:.1} ms, scene {scene_ms:.1} ms (environment prefilter, LUTs), \
-             pipeline and uploads {pipeline_ms:.1} ms"
+            "startup: device {device_ms:.1} ms, self-check {}, scene {scene_ms:.1} ms (environment \
+             prefilter, LUTs), pipeline and uploads {pipeline_ms:.1} ms",
+            self_check.map_or_else(|| "off".to_string(), |c| format!("{:.1} ms ({c})", c.ms))
         );
-        let backend = if gpu.is_some() { "gpu" } else { "cpu" };
-        return bench(
-            &args,
-            &settings,
-            &mut renderer,
-            &prepared,
-            &format!("backend={backend} adapter=\"{device}\""),
-        );
+        let backend = gpu.as_ref().map_or_else(|| "cpu".to_string(), |g| g.info.backend.to_string());
+        let device = format!("backend={backend} adapter=\"{device}\"");
+        return bench(&args, &settings, &mut renderer, &prepared, &device);
     }
     match args.frames {
         None => still(&args, &mut renderer, &prepared, &device),
@@ -177,19 +197,38 @@ fn check(args: &Args, scene: &Scene) -> Result<()> {
     Ok(())
 }
 
-/// The GPU `--backend` asks for, if any: `auto` falls back to the CPU with a notice.
-fn open_device(backend: Backend) -> Result<Option<Gpu>> {
-    Ok(match backend {
+/// The GPU `--backend` and `--adapter` ask for, if any: `auto` falls back to the CPU with a
+/// notice.
+fn open_device(args: &Args) -> Result<Option<Gpu>> {
+    Ok(match args.backend {
         Backend::Cpu => None,
-        Backend::Gpu => Some(Gpu::new()?),
-        Backend::Auto => match Gpu::new() {
+        // An adapter asked for by number is there or an error, whatever the backend.
+        Backend::Auto if args.adapter.is_none() => match adapter::open(args.backend, None) {
             Ok(gpu) => Some(gpu),
             Err(e) => {
                 eprintln!("thinfilm-render: {e}; rendering on the CPU");
                 None
             }
         },
+        _ => Some(adapter::open(args.backend, args.adapter)?),
     })
+}
+
+/// `gpu` if it passes the start-up self-check, and what the check measured. Where it fails, `auto`
+/// renders on the CPU with a notice; a backend that asked for a GPU fails with the message.
+fn self_checked(gpu: Gpu, backend: Backend) -> Result<(Option<Gpu>, Option<self_check::SelfCheck>)> {
+    match self_check::run(&gpu) {
+        Ok(check) => Ok((Some(gpu), Some(check))),
+        Err(e) if backend == Backend::Auto => {
+            eprintln!("thinfilm-render: {e}; rendering on the CPU");
+            let check = match e {
+                self_check::SelfCheckError::Mismatch { check, .. } => Some(check),
+                _ => None,
+            };
+            Ok((None, check))
+        }
+        Err(e) => bail!("{e} (--backend cpu renders on the CPU; --no-self-check on this adapter regardless)"),
+    }
 }
 
 /// `--bench`: the frames rendered and timed, not written, and one line of key=value results.

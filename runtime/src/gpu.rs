@@ -24,6 +24,8 @@ pub const SHADER_SOURCE: &str = concat!(
 pub enum GpuError {
     #[error("no GPU adapter found ({0}); use --backend cpu to render on the CPU")]
     NoAdapter(String),
+    #[error("no adapter {index}: wgpu sees {count} here (thinfilm-render --list-adapters numbers them)")]
+    NoSuchAdapter { index: usize, count: usize },
     #[error("the GPU adapter refused a device: {0}")]
     Device(String),
     #[error("{what} {value} exceeds this adapter's limit of {limit} ({adapter})")]
@@ -40,13 +42,12 @@ pub struct Gpu {
 }
 
 impl Gpu {
+    /// The adapter wgpu prefers among those `WGPU_BACKEND` allows (all when unset).
     pub fn new() -> Result<Gpu, GpuError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            ..Default::default()
-        }))
-        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        crate::adapter::open(crate::adapter::Backend::Gpu, None)
+    }
+
+    pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Gpu, GpuError> {
         let info = adapter.get_info();
         // The adapter's own limits, so large frames fit wherever the hardware allows.
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -60,7 +61,7 @@ impl Gpu {
 
     /// "name (backend, device type)", for logs and benchmark lines.
     pub fn describe(&self) -> String {
-        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
+        crate::adapter::describe(&self.info)
     }
 
     /// Refuses an image this device cannot hold, before any work is done.
@@ -87,10 +88,23 @@ impl Gpu {
         limit("image height", prepared.view.height as u64, max_2d)?;
         limit("environment width", prepared.env.levels[0].width as u64, max_2d)?;
         limit("LUT width", prepared.luts[0].spec.width as u64, max_2d)?;
+        let spec = prepared.luts[0].spec;
         limit(
             "LUT layers (distinct films)",
-            prepared.luts.len() as u64,
+            lut_layers(prepared.luts.len(), spec.width, spec.height) as u64,
             limits.max_texture_array_layers as u64,
+        )?;
+        // GLES 3.1 guarantees only four storage buffers to a compute shader; the tracer binds more.
+        let storage_buffers = trace_bindings()
+            .iter()
+            .filter(|b| {
+                matches!(b, wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { .. }, .. })
+            })
+            .count();
+        limit(
+            "storage buffers per shader stage",
+            storage_buffers as u64,
+            limits.max_storage_buffers_per_shader_stage as u64,
         )?;
         let storage = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
         let pixels = prepared.view.width as u64 * prepared.view.height as u64;
@@ -279,8 +293,8 @@ pub fn read_buffer<T>(
     Ok(value)
 }
 
-/// The tracer's bindings, shared by its two entry points (each uses only some of them).
-fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+/// The tracer's bindings by number, shared by its two entry points (each uses only some of them).
+fn trace_bindings() -> [wgpu::BindingType; 9] {
     use wgpu::{BindingType as B, BufferBindingType as Buf};
     let buffer = |ty| B::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
     let texture = |filterable, view_dimension| B::Texture {
@@ -289,7 +303,7 @@ fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Pipeline
         multisampled: false,
     };
     let read = Buf::Storage { read_only: true };
-    let types = [
+    [
         buffer(Buf::Uniform),
         buffer(read),
         texture(true, wgpu::TextureViewDimension::D2),
@@ -299,8 +313,11 @@ fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Pipeline
         buffer(Buf::Storage { read_only: false }),
         buffer(read),
         buffer(read),
-    ];
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = types
+    ]
+}
+
+fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = trace_bindings()
         .into_iter()
         .enumerate()
         .map(|(i, ty)| wgpu::BindGroupLayoutEntry {
@@ -420,6 +437,21 @@ fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     texture
 }
 
+/// Layers of the LUT texture array: one per film, and never a count that a backend may create as
+/// anything but a 2D array. wgpu's GL backend cannot be told a texture's view dimension and
+/// guesses it from the layer count (wgpu-hal `gles::Texture::get_info_from_desc`; wgpu issues
+/// 2161, 4665, 7428): one layer makes a plain 2D texture, which the shader's `texture_2d_array`
+/// reads as zero (no film reflects), and a multiple of six on a square texture a cube map. The
+/// spare layer is never read.
+pub(crate) fn lut_layers(films: usize, width: usize, height: usize) -> u32 {
+    let layers = (films as u32).max(2);
+    if width == height && layers.is_multiple_of(6) {
+        layers + 1
+    } else {
+        layers
+    }
+}
+
 /// All films' LUTs as layers of one texture array, in the file's precision (read with
 /// `textureLoad`, so float LUTs need no filterable format).
 pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
@@ -431,7 +463,7 @@ pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     let size = wgpu::Extent3d {
         width: spec.width as u32,
         height: spec.height as u32,
-        depth_or_array_layers: prepared.luts.len() as u32,
+        depth_or_array_layers: lut_layers(prepared.luts.len(), spec.width, spec.height),
     };
     let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("lut"),
@@ -468,4 +500,21 @@ pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
         );
     }
     texture
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lut_layers;
+
+    #[test]
+    fn the_lut_array_never_has_a_layer_count_a_backend_takes_for_another_kind() {
+        for films in 1..=40 {
+            for (width, height) in [(1024, 256), (64, 64)] {
+                let layers = lut_layers(films, width, height);
+                assert!(layers as usize >= films.max(2), "{films} films: {layers} layers");
+                let cube_compatible = width == height && layers.is_multiple_of(6);
+                assert!(!cube_compatible, "{films} films, {width}x{height}: {layers} layers");
+            }
+        }
+    }
 }

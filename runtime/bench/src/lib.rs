@@ -12,6 +12,7 @@ pub mod scaling;
 pub mod skips;
 pub mod tables;
 
+use thinfilm_render::env::EnvSource;
 use thinfilm_render::gpu::{Gpu, GpuError};
 use thinfilm_render::prepare::PrepareError;
 use thinfilm_render::scene::Scene;
@@ -36,10 +37,24 @@ pub enum BenchError {
     Io(#[from] std::io::Error),
 }
 
+/// The scene the benchmark measures: the built-in bubbles before the procedural sky, unturned, as
+/// the figures the README shows were measured.
+pub fn bench_scene() -> Scene {
+    let mut scene = Scene::builtin();
+    scene.environment.source = EnvSource::Sky;
+    scene.environment.rotation_deg = 0.0;
+    scene
+}
+
+/// `Scene::bubble_layer(n)` in `scene`'s environment.
+pub fn layer(scene: &Scene, n: usize) -> Scene {
+    Scene { environment: scene.environment.clone(), ..Scene::bubble_layer(n) }
+}
+
 /// Measures every method on `scene`, then the scaling and the skips, reporting progress to `log`.
 pub fn run(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Report, BenchError> {
     let methods = methods::method_rows(gpu, scene, log)?;
-    let scaling = scaling::scaling_rows(gpu, log)?;
+    let scaling = scaling::scaling_rows(gpu, scene, log)?;
     let skips = skips::skip_rows(gpu, scene, log)?;
     Ok(Report { methods, scaling, skips })
 }

@@ -7,7 +7,6 @@ use indicatif::ProgressBar;
 use std::path::PathBuf;
 use thinfilm_bench::tables;
 use thinfilm_render::gpu::Gpu;
-use thinfilm_render::scene::Scene;
 
 #[derive(Parser)]
 #[command(
@@ -30,7 +29,8 @@ fn main() -> Result<()> {
     eprintln!("benchmark on {adapter} (several minutes)");
     let bar = ProgressBar::new_spinner();
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let report = thinfilm_bench::run(&gpu, &Scene::builtin(), &|m| bar.set_message(m.to_string()))?;
+    let report =
+        thinfilm_bench::run(&gpu, &thinfilm_bench::bench_scene(), &|m| bar.set_message(m.to_string()))?;
     bar.finish_and_clear();
     let markdown = tables::markdown(&report);
     let out_dir = &args.out_dir;

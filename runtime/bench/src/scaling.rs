@@ -1,8 +1,8 @@
 //! Frame cost against the number of bubbles: layers of 1 to 3000 covering about the same share
-//! of a 1920x1080 image (`Scene::bubble_layer`).
+//! of a 1920x1080 image (`Scene::bubble_layer`), in the benchmark scene's environment.
 
 use crate::frames::{frame_ms, settings};
-use crate::BenchError;
+use crate::{layer, BenchError};
 use thinfilm_render::film::FilmMethod;
 use thinfilm_render::frame::Aov;
 use thinfilm_render::gpu::{Gpu, GpuRenderer};
@@ -24,12 +24,12 @@ pub struct ScaleRow {
 /// Bubble counts of the scaling run.
 pub const LAYER_SIZES: [usize; 5] = [1, 3, 30, 300, 3000];
 
-pub fn scaling_rows(gpu: &Gpu, log: &dyn Fn(&str)) -> Result<Vec<ScaleRow>, BenchError> {
+pub fn scaling_rows(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Vec<ScaleRow>, BenchError> {
     LAYER_SIZES
         .iter()
         .map(|&n| {
             log(&format!("{n} bubbles at 1920x1080"));
-            let scene = Scene::bubble_layer(n);
+            let scene = layer(scene, n);
             let s = settings(FilmMethod::Lut, 1920, 1080, Aov::Beauty);
             let prepared = Prepared::new(&scene, &Settings { aov: Aov::Thickness, ..s.clone() })?;
             let pixels = (1920 * 1080) as f64;
@@ -48,7 +48,7 @@ mod tests {
     #[test]
     fn the_layer_has_the_bubbles_asked_for_inside_the_view() {
         for n in LAYER_SIZES {
-            let scene = Scene::bubble_layer(n);
+            let scene = layer(&crate::bench_scene(), n);
             assert_eq!(scene.bubbles.len(), n);
             let prepared = Prepared::new(&scene, &settings(FilmMethod::None, 192, 108, Aov::Beauty)).unwrap();
             assert!(!prepared.tiles.covered.is_empty(), "{n} bubbles cover something");

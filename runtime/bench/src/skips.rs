@@ -2,7 +2,7 @@
 
 use crate::frames::{fastest, frame_ms, frame_ms_of, settings, FRAMES};
 use crate::methods::bake_quietly;
-use crate::BenchError;
+use crate::{layer, BenchError};
 use std::time::Instant;
 use thinfilm_bake::lut::{LutSpec, Precision};
 use thinfilm_bake::measure::elapsed_ms;
@@ -56,7 +56,7 @@ fn frame_skips(
             scene.clone(),
             Skips { tiles: false, ..all },
         ),
-        ("bounding volume hierarchy", "300 bubbles", Scene::bubble_layer(300), Skips { bvh: false, ..all }),
+        ("bounding volume hierarchy", "300 bubbles", layer(scene, 300), Skips { bvh: false, ..all }),
         (
             "no reflected-ray tests of other bubbles",
             "one bubble",

@@ -28,7 +28,10 @@ impl FromStr for Mapping {
 /// Where the environment comes from; the built-in ones let renders and tests run without files.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EnvSource {
-    /// The procedural daytime sky with a sun (see [`SKY_SUN_DIRECTION`]).
+    /// Poly Haven's CC0 "city" HDRI (`runtime/data/envmaps/city_512x256_half.exr`), built into
+    /// the binary: the built-in scene's environment.
+    City,
+    /// The procedural daytime sky with a sun (see [`super::SKY_SUN_DIRECTION`]).
     Sky,
     /// Uniform radiance, for furnace tests and neutral lighting.
     Color([f32; 3]),
@@ -39,10 +42,13 @@ pub enum EnvSource {
 impl FromStr for EnvSource {
     type Err = EnvError;
 
-    /// `sky`, `color:R,G,B`, or else a path to an equirect file (write `./sky` for a file so named).
+    /// `city`, `sky`, `color:R,G,B`, or else a path to an equirect file (write `./sky` for a file
+    /// so named).
     fn from_str(spec: &str) -> Result<Self, Self::Err> {
-        if spec == "sky" {
-            return Ok(EnvSource::Sky);
+        match spec {
+            "city" => return Ok(EnvSource::City),
+            "sky" => return Ok(EnvSource::Sky),
+            _ => {}
         }
         match spec.strip_prefix("color:") {
             Some(components) => parse_color(components)
