@@ -6,13 +6,13 @@
 //! mip pyramid, and reflected rays that meet other bubbles.
 
 use crate::film::FilmMethod;
-use crate::frame::Aov;
-use crate::frame::{srgb_encode, tone_map, Frame};
+use crate::frame::{srgb_encode, tone_map, Aov, Frame};
 use crate::gpu::{Gpu, GpuError, GpuRenderer};
 use crate::prepare::{PrepareError, Prepared, Settings, Skips};
 use crate::render::render_cpu;
 use crate::scene::Scene;
 use std::time::Instant;
+use thinfilm_bake::measure::elapsed_ms;
 
 /// Test hook: a number in this variable is added to every channel of the adapter's self-check
 /// frame (never to a frame that is written), so that tests can show a wrong adapter being caught.
@@ -87,17 +87,11 @@ pub fn run(gpu: &Gpu) -> Result<SelfCheck, SelfCheckError> {
         Ok(value) => value.parse::<f32>().map_err(|_| SelfCheckError::Perturb { value })?,
         Err(_) => 0.0,
     };
+    // Every tile traced: one pipeline to build (the tracer's, which also draws what no bubble
+    // covers) rather than two; building pipelines is most of the check's cost.
     let settings = Settings {
-        width: WIDTH,
-        height: HEIGHT,
-        samples: 1,
-        film: FilmMethod::Lut,
-        aov: Aov::Beauty,
-        lut: None,
-        lut_cache: None,
-        // Every tile traced: one pipeline to build (the tracer's, which also draws what no
-        // bubble covers) rather than two; building pipelines is most of the check's cost.
         skips: Skips { tiles: false, ..Default::default() },
+        ..Settings::new(WIDTH, HEIGHT, 1, FilmMethod::Lut, Aov::Beauty)
     };
     let prepared = Prepared::new(&scene(), &settings)?;
     let gpu_error = |source| SelfCheckError::Gpu { adapter: gpu.describe(), source };
@@ -110,7 +104,7 @@ pub fn run(gpu: &Gpu) -> Result<SelfCheck, SelfCheckError> {
     let check = SelfCheck {
         mean_difference: differences.iter().sum::<f32>() / n,
         share_over_2: differences.iter().filter(|&&d| d > 2.0 / 255.0).count() as f32 / n,
-        ms: started.elapsed().as_secs_f64() * 1e3,
+        ms: elapsed_ms(started),
     };
     if check.passed() {
         Ok(check)
