@@ -196,7 +196,7 @@ fn uv_to_dir(uv: Vec2) -> Vec3 {
 pub fn load(source: &EnvSource, options: &EnvOptions) -> Result<EnvMap, EnvError> {
     validate_options(options)?;
     let base = match source {
-        EnvSource::City => validated(Path::new(CITY_NAME), decode_exr(Path::new(CITY_NAME), CITY_EXR)?)?,
+        EnvSource::City => city_level(),
         EnvSource::Sky => sky_level(),
         EnvSource::Color(color) => {
             let color = validate_color(*color).map_err(|reason| EnvError::BadSpec {
@@ -438,6 +438,14 @@ fn read_file(path: &Path) -> Result<EnvLevel, EnvError> {
 /// The built-in city map, and the name its errors would carry.
 const CITY_EXR: &[u8] = include_bytes!("../data/envmaps/city_512x256_half.exr");
 const CITY_NAME: &str = "runtime/data/envmaps/city_512x256_half.exr (built in)";
+
+/// The built-in city map's texels, decoded once a process: the start-up self-check and the render
+/// both read it.
+fn city_level() -> EnvLevel {
+    static DECODED: std::sync::OnceLock<EnvLevel> = std::sync::OnceLock::new();
+    let decode = || validated(Path::new(CITY_NAME), decode_exr(Path::new(CITY_NAME), CITY_EXR)?);
+    DECODED.get_or_init(|| decode().expect("the built-in map is checked by its tests")).clone()
+}
 
 /// A decoded image whose size and radiance are checked, as every source's base level is.
 fn validated(path: &Path, mut image: EnvLevel) -> Result<EnvLevel, EnvError> {

@@ -221,10 +221,18 @@ impl Prepared {
 /// scene and its range covers the scene's films, it is used and the other films are baked to its
 /// layout; otherwise every film is baked over only the thickness range the scene uses, at the
 /// given LUT's sample density (so at its accuracy, in a smaller table).
+/// The built-in LUT, decoded once a process: the start-up self-check and the render both read it.
+fn builtin_lut() -> Lut {
+    static DECODED: std::sync::OnceLock<Lut> = std::sync::OnceLock::new();
+    DECODED
+        .get_or_init(|| lut_file::decode(BUILTIN_LUT).expect("the built-in LUT is checked by its tests"))
+        .clone()
+}
+
 fn film_luts(scene: &Scene, stacks: &[FilmStack], settings: &Settings) -> Result<Vec<Lut>, PrepareError> {
     let on_hand = match &settings.lut {
         Some(path) => lut_file::read_lut(path)?,
-        None => lut_file::decode(BUILTIN_LUT).expect("the built-in LUT is checked by its tests"),
+        None => builtin_lut(),
     };
     if stacks.is_empty() {
         // No bubbles: the shader still binds one layer.
