@@ -73,7 +73,8 @@ pub fn list(backend: Backend) -> String {
         .enumerate()
         .map(|(i, adapter)| {
             let info = adapter.get_info();
-            format!("{i}: {}, driver {} {}", describe(&info), info.driver, info.driver_info)
+            let driver = [info.driver.as_str(), info.driver_info.as_str()].map(str::trim);
+            format!("{i}: {}, driver {}", describe(&info), driver.join(" ").trim())
         })
         .collect();
     if lines.is_empty() {
