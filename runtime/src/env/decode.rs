@@ -30,18 +30,26 @@ pub(super) fn read_file(path: &Path) -> Result<EnvLevel, EnvError> {
 }
 
 /// The built-in city map, and the name its errors would carry.
-pub(super) const CITY_EXR: &[u8] = include_bytes!("../../data/envmaps/city_512x256_half.exr");
-pub(super) const CITY_NAME: &str = "runtime/data/envmaps/city_512x256_half.exr (built in)";
+const CITY_EXR: &[u8] = include_bytes!("../../data/envmaps/city_512x256_half.exr");
+const CITY_NAME: &str = "runtime/data/envmaps/city_512x256_half.exr (built in)";
+
+/// The built-in city map's texels, decoded once a process: the start-up self-check and the render
+/// both read it.
+pub(super) fn city_level() -> EnvLevel {
+    static DECODED: std::sync::OnceLock<EnvLevel> = std::sync::OnceLock::new();
+    let decode = || validated(Path::new(CITY_NAME), decode_exr(Path::new(CITY_NAME), CITY_EXR)?);
+    DECODED.get_or_init(|| decode().expect("the built-in map is checked by its tests")).clone()
+}
 
 /// A decoded image whose size and radiance are checked, as every source's base level is.
-pub(super) fn validated(path: &Path, mut image: EnvLevel) -> Result<EnvLevel, EnvError> {
+fn validated(path: &Path, mut image: EnvLevel) -> Result<EnvLevel, EnvError> {
     check_size(path, image.width, image.height)?;
     sanitize_radiance(path, &mut image)?;
     Ok(image)
 }
 
 /// The first RGB layer of an OpenEXR file's `bytes`; `path` names the file in errors.
-pub(super) fn decode_exr(path: &Path, bytes: &[u8]) -> Result<EnvLevel, EnvError> {
+fn decode_exr(path: &Path, bytes: &[u8]) -> Result<EnvLevel, EnvError> {
     use exr::prelude::{ReadChannels as _, ReadLayers as _};
     let decode_error = |error: exr::error::Error| EnvError::Decode {
         path: path.to_owned(),

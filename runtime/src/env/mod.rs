@@ -25,11 +25,11 @@ pub use sky::SKY_SUN_DIRECTION;
 pub use source::{EnvOptions, EnvSource, Mapping};
 
 use angular::angular_to_equirect;
-use decode::{decode_exr, read_file, validated, CITY_EXR, CITY_NAME};
+use decode::{city_level, read_file};
 use glam::Vec2;
 use sky::sky_level;
 use source::{validate_color, validate_options};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Larger images are almost certainly corrupt headers, and would need gigabytes of texels.
 pub const MAX_SIZE: usize = 16384;
@@ -111,10 +111,7 @@ pub enum EnvError {
 pub fn load(source: &EnvSource, options: &EnvOptions) -> Result<EnvMap, EnvError> {
     validate_options(options)?;
     let base = match source {
-        EnvSource::City => {
-            let path = Path::new(CITY_NAME);
-            validated(path, decode_exr(path, CITY_EXR)?)?
-        }
+        EnvSource::City => city_level(),
         EnvSource::Sky => sky_level(),
         EnvSource::Color(color) => {
             let color = validate_color(*color).map_err(|reason| EnvError::BadSpec {
