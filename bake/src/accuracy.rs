@@ -1,7 +1,10 @@
 //! How far a LUT, read as the renderer reads it, is from the direct 1 nm spectral sum, in CIEDE2000.
+//! The reference colours come from the spectrum's transform where a film's harmonics allow, which
+//! is the direct sum to within its own bound (MODEL.md, Eq. 22), at a fraction of the cost.
 
 use crate::lut::{Lut, LutSpec};
 use crate::spectral::Spectrum;
+use crate::transform::SpectralTransform;
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
@@ -99,10 +102,12 @@ pub fn test_points(spec: &LutSpec, n_random: usize, seed: u64) -> Vec<Point> {
 
 /// dE2000 between what `lut` returns at each point and the direct sum of `reference` there.
 pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
+    let transform = SpectralTransform::for_lut(&lut.spec, reference);
     let errors: Vec<(f64, Point)> = points
         .par_iter()
         .map(|&p| {
-            let want = reference.film_rgb(&lut.spec.stack, p.d_nm as f64, p.cos_theta as f64);
+            let film = lut.spec.stack.at(p.cos_theta as f64);
+            let want = transform.film_rgb_or_sum(reference, &film, p.d_nm as f64);
             let got = DVec3::from_array(lut.sample(p.d_nm, p.cos_theta).map(f64::from));
             (reference.delta_e(got, want), p)
         })
@@ -110,4 +115,33 @@ pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
     let (grazing, main): (Vec<_>, Vec<_>) =
         errors.into_iter().partition(|(_, p)| (p.cos_theta as f64) < GRAZING_COS);
     Accuracy { main: ErrorStats::of(main), grazing: ErrorStats::of(grazing) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Illuminant;
+
+    /// The report's reference colours against the direct sum itself, as dE2000 at each point.
+    #[test]
+    fn the_reference_colours_are_the_direct_sum() {
+        let spec = LutSpec::soap_default();
+        let reference = Spectrum::reference(Illuminant::D65);
+        let transform = SpectralTransform::for_lut(&spec, &reference);
+        let points = test_points(&spec, 3000, 5);
+        let worst = points
+            .par_iter()
+            .map(|p| {
+                let film = spec.stack.at(p.cos_theta as f64);
+                let fast = transform.film_rgb_or_sum(&reference, &film, p.d_nm as f64);
+                let direct = reference.film_rgb_at(&film, p.d_nm as f64);
+                reference.delta_e(fast, direct)
+            })
+            .reduce(|| 0.0, f64::max);
+        eprintln!(
+            "report reference against the direct sum: worst dE2000 {worst:.1e} over {} points",
+            points.len()
+        );
+        assert!(worst < 1e-4, "{worst}");
+    }
 }

@@ -197,6 +197,12 @@ impl AirySeries {
         self.a0
     }
 
+    /// B and q of Eq. 6, so that R(delta) = A0 + 2 Re[B sum_{m>=1} q^(m-1) e^{i m delta}]: the
+    /// wavelength-free Fourier coefficients that the transform bake sums (Eq. 20).
+    pub fn fourier(&self) -> (Complex64, Complex64) {
+        (self.b, self.q)
+    }
+
     /// The mean of R(delta) over the bin's phase interval (Eq. 8). Where the interval is narrow
     /// against the fringes, the point value R or the second-order Taylor form R + W^2 R'' / 24 is
     /// within TAYLOR_TOLERANCE and needs no logarithm; elsewhere the closed-form integral

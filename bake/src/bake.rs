@@ -1,8 +1,13 @@
-//! Tabulating the spectral sum over the LUT's grid, in parallel over rows of constant angle.
+//! Tabulating the spectral sum over the LUT's grid, in parallel over rows of constant angle: by
+//! the spectrum's Fourier transform where the film's harmonics allow (MODEL.md, Eq. 19-22), by the
+//! direct sum elsewhere (near grazing incidence).
 
+use crate::airy::FilmStack;
 use crate::airy::PhaseBin;
+use crate::fresnel::{cos_theta_in, fresnel_r};
 use crate::lut::{Lut, LutSpec};
 use crate::spectral::{Spectrum, WavelengthGrid};
+use crate::transform::{self, Harmonics, SpectralTransform};
 use glam::DVec3;
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -13,25 +18,57 @@ pub fn spectrum_for(spec: &LutSpec) -> Spectrum {
     Spectrum::new(spec.illuminant, WavelengthGrid::Step(spec.step_nm))
 }
 
-/// Bakes the table. `progress` is called with the number of rows done after each row.
+/// Bakes the table. `progress` is called with the number of rows done after each row. Rows near
+/// grazing incidence, whose harmonics are too many for the transform, are summed directly while
+/// the transform's table is built; then the other rows read it.
 pub fn bake(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> Lut {
     let spectrum = spectrum_for(spec);
+    let harmonics = transform::lut_rows(spec);
     let done = AtomicUsize::new(0);
-    let rows: Vec<Vec<[f32; 3]>> = (0..spec.height)
-        .into_par_iter()
-        .map(|row| {
-            let texels = bake_row(spec, &spectrum, spec.cos_at(row))
-                .into_iter()
-                .map(|rgb| rgb.as_vec3().to_array().map(|c| spec.precision.round(c)))
-                .collect();
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-            texels
-        })
-        .collect();
-    Lut { spec: *spec, texels: rows.concat() }
+    let finish_row = |rgb: Vec<DVec3>| -> Vec<[f32; 3]> {
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+        rgb.into_iter().map(|rgb| rgb.as_vec3().to_array().map(|c| spec.precision.round(c))).collect()
+    };
+    let (transform, mut rows): (SpectralTransform, Vec<Option<Vec<[f32; 3]>>>) = rayon::join(
+        || SpectralTransform::new(&spectrum, transform::u_max_of(&harmonics, spec)),
+        || {
+            (0..spec.height)
+                .into_par_iter()
+                .map(|row| match harmonics[row] {
+                    Some(_) => None,
+                    None => Some(finish_row(bake_row(spec, &spectrum, spec.cos_at(row)))),
+                })
+                .collect()
+        },
+    );
+    rows.par_iter_mut().zip(&harmonics).enumerate().for_each(|(row, (texels, h))| {
+        if let Some(h) = h {
+            *texels = Some(finish_row(transform_row(spec, &spectrum, &transform, spec.cos_at(row), h)));
+        }
+    });
+    Lut { spec: *spec, texels: rows.into_iter().flatten().flatten().collect() }
 }
 
-/// One row of constant cos(theta_1): the same values as `Spectrum::film_rgb` at each thickness.
+/// One row of constant cos(theta_1) by the transform (Eq. 20), the film's harmonics given.
+pub fn transform_row(
+    spec: &LutSpec,
+    spectrum: &Spectrum,
+    transform: &SpectralTransform,
+    cos_theta_1: f64,
+    harmonics: &Harmonics,
+) -> Vec<DVec3> {
+    let film = spec.stack.at(cos_theta_1);
+    (0..spec.width)
+        .map(|i| {
+            let d_nm = spec.thickness_at(i);
+            // d = 0 is the bare interface (Eq. 9), which has no harmonics.
+            transform.film_rgb(harmonics, d_nm).unwrap_or_else(|| spectrum.film_rgb_at(&film, d_nm))
+        })
+        .collect()
+}
+
+/// One row of constant cos(theta_1) by the direct sum: the same values as `Spectrum::film_rgb` at
+/// each thickness.
 /// On either thickness axis d is a polynomial of degree 2 in the column index, and so is the phase:
 /// the phasor e^{i delta} is advanced by two complex multiplications instead of a sine and cosine.
 pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<DVec3> {
@@ -63,6 +100,40 @@ pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<DV
         }
     }
     rgb
+}
+
+/// The plain bake that the transform is timed against (`thinfilm-bake bake-times`, the criterion
+/// benchmark `bake`): at each texel, Eq. 5 at every point of the spectrum for s and p, with no bin
+/// average and no stepped phasors, in parallel over rows as `bake` is. For timing only: without
+/// Eq. 8 thick films alias.
+pub fn bake_point_sum(spec: &LutSpec) -> Vec<DVec3> {
+    let spectrum = spectrum_for(spec);
+    let FilmStack { eta_outer: eta_1, eta_film: eta_2, eta_inner: eta_3 } = spec.stack;
+    (0..spec.height)
+        .into_par_iter()
+        .flat_map_iter(|row| {
+            let cos_theta_1 = spec.cos_at(row);
+            let cos_2 = cos_theta_in(eta_1, cos_theta_1, eta_2);
+            let cos_3 = cos_theta_in(eta_1, cos_theta_1, eta_3);
+            let (r12_s, r12_p) = fresnel_r(eta_1, Complex64::new(cos_theta_1, 0.0), eta_2, cos_2);
+            let (r23_s, r23_p) = fresnel_r(eta_2, cos_2, eta_3, cos_3);
+            let spectrum = &spectrum;
+            (0..spec.width).map(move |i| {
+                let phase_nm = 4.0 * std::f64::consts::PI * eta_2 * cos_2 * spec.thickness_at(i);
+                let airy = |r12: Complex64, r23: Complex64, z: Complex64| {
+                    ((r12 + r23 * z) / (1.0 + r12 * r23 * z)).norm_sqr()
+                };
+                spectrum
+                    .samples
+                    .iter()
+                    .map(|s| {
+                        let z = (Complex64::i() * phase_nm / s.lambda_nm).exp();
+                        s.rgb_weight * (0.5 * (airy(r12_s, r23_s, z) + airy(r12_p, r23_p, z)))
+                    })
+                    .sum::<DVec3>()
+            })
+        })
+        .collect()
 }
 
 /// e^{i k d_i} along the column index i, for d_i = a + b i + c i^2: each step multiplies by

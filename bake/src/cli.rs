@@ -2,7 +2,6 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressStyle};
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -10,6 +9,7 @@ use thinfilm_bake::accuracy::{self, Accuracy};
 use thinfilm_bake::belcour::belcour_rgb;
 use thinfilm_bake::lut::{Axis, Lut, LutSpec, Precision};
 use thinfilm_bake::method::{FilmMethod, CONSTANT_REFLECTANCE};
+use thinfilm_bake::progress::bake_with_progress;
 use thinfilm_bake::{bake, lut_file, sizing, FilmStack, Illuminant, Spectrum, WavelengthGrid};
 
 #[derive(Parser)]
@@ -40,6 +40,16 @@ enum Command {
     /// Bake every size from 128x32 to 2048x512, half and float, and print the table of file size
     /// against error (mean / p99 / max dE2000) as markdown.
     Sizes(SizesArgs),
+    /// Time the bake against the plain 1 nm point sum (Eq. 5 per wavelength, s and p, at each
+    /// texel) at several sizes, interleaved, and print the table as markdown.
+    BakeTimes(BakeTimesArgs),
+}
+
+#[derive(Args)]
+struct BakeTimesArgs {
+    /// Rounds of every size and method, taking turns; each figure is the fastest round.
+    #[arg(long, default_value_t = 3)]
+    rounds: usize,
 }
 
 #[derive(Args)]
@@ -168,6 +178,7 @@ pub fn run() -> Result<()> {
     match cli.command {
         Some(Command::Eval(args)) => eval(&args),
         Some(Command::Sizes(args)) => sizes(&args),
+        Some(Command::BakeTimes(args)) => bake_times(&args),
         None => bake_command(&cli.bake),
     }
 }
@@ -218,15 +229,6 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
     };
     lut_file::write_lut(&args.out, &lut)?;
     report(&args.out, &lut, &error)
-}
-
-fn bake_with_progress(spec: &LutSpec) -> Lut {
-    let bar =
-        ProgressBar::new(spec.height as u64).with_message(format!("baking {}x{}", spec.width, spec.height));
-    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows").expect("valid template"));
-    let lut = bake::bake(spec, &|done| bar.set_position(done as u64));
-    bar.finish_and_clear();
-    lut
 }
 
 fn report(path: &std::path::Path, lut: &Lut, error: &Accuracy) -> Result<()> {
@@ -305,6 +307,35 @@ fn sizes(args: &SizesArgs) -> Result<()> {
                 e.grazing.max
             );
         }
+    }
+    Ok(())
+}
+
+fn bake_times(args: &BakeTimesArgs) -> Result<()> {
+    if args.rounds == 0 {
+        bail!("--rounds 0: expected at least one round");
+    }
+    let specs: Vec<LutSpec> = [(256, 64), (512, 128), (1024, 256), (2048, 512)]
+        .iter()
+        .map(|&(width, height)| LutSpec { width, height, ..LutSpec::soap_default() })
+        .collect();
+    let mut best = vec![[f64::INFINITY; 2]; specs.len()];
+    let time = |f: &dyn Fn()| {
+        let started = Instant::now();
+        f();
+        started.elapsed().as_secs_f64()
+    };
+    // Rounds take turns over sizes and methods, so that a burst of other work slows all alike.
+    for _ in 0..args.rounds {
+        for (spec, best) in specs.iter().zip(best.iter_mut()) {
+            best[0] = best[0].min(time(&|| drop(std::hint::black_box(bake::bake_point_sum(spec)))));
+            best[1] = best[1].min(time(&|| drop(std::hint::black_box(bake::bake(spec, &|_| {})))));
+        }
+    }
+    println!("| size | plain 1 nm point sum | bake (transform) | speed-up |");
+    println!("|---|---|---|---|");
+    for (spec, [plain, fast]) in specs.iter().zip(best) {
+        println!("| {}x{} | {plain:.3} s | {fast:.3} s | {:.1}x |", spec.width, spec.height, plain / fast);
     }
     Ok(())
 }

@@ -13,8 +13,10 @@ pub mod fresnel;
 pub mod lut;
 pub mod lut_file;
 pub mod method;
+pub mod progress;
 pub mod sizing;
 pub mod spectral;
+pub mod transform;
 
 pub use airy::{FilmAtAngle, FilmStack, Polarised};
 pub use cie::Illuminant;
