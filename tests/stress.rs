@@ -123,3 +123,29 @@ fn an_environment_without_colour_channels_is_refused() {
     let error = thinfilm_render::env::load(&source, &Default::default()).expect_err("refused").to_string();
     assert!(error.contains("grey.exr: no layer has R, G and B channels (channels found: Y)"), "{error}");
 }
+
+#[test]
+fn a_lut_wider_than_the_device_allows_is_refused_before_it_is_baked() {
+    use thinfilm_render::film::FilmMethod;
+    use thinfilm_render::prepare::Prepared;
+    use thinfilm_render::trace::Aov;
+    let with_films_to = |max_nm: f32| {
+        let mut scene = thinfilm_render::scene::Scene::builtin();
+        for b in &mut scene.bubbles {
+            b.film_ior = 1.45;
+            b.thickness_max_nm = max_nm;
+        }
+        scene
+    };
+    let settings = thinfilm_tests::settings(16, 9, 1, FilmMethod::Lut, Aov::Beauty);
+    // 10 mm at the built-in LUT's density is a table 72,000 samples wide: refused at once (a bake
+    // would take minutes).
+    let error = Prepared::new(&with_films_to(1e7), &settings).err().expect("refused").to_string();
+    assert!(error.contains("over the limit of 16384") && error.contains("nothing was baked"), "{error}");
+    // 20 nm to 0.2 mm needs 10,129 samples: within the format's limit, not a device's of 8192.
+    let error = Prepared::with_texture_limit(&with_films_to(2e5), &settings, 8192)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(error.contains("10129 samples wide") && error.contains("limit of 8192"), "{error}");
+}

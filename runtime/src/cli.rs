@@ -8,7 +8,7 @@ use std::time::Instant;
 use thinfilm_render::env::{EnvSource, Mapping};
 use thinfilm_render::film::FilmMethod;
 use thinfilm_render::gpu::Gpu;
-use thinfilm_render::prepare::{Prepared, Settings};
+use thinfilm_render::prepare::{Prepared, Settings, MAX_IMAGE_SIDE};
 use thinfilm_render::render::{Backend, Renderer};
 use thinfilm_render::scene::Scene;
 use thinfilm_render::trace::Aov;
@@ -172,7 +172,8 @@ pub fn run() -> Result<()> {
         gpu.check_image_size(settings.width, settings.height)?;
     }
     let device_ms = lap(&started);
-    let prepared = Prepared::new(&scene, &settings)?;
+    let max_texture_side = gpu.as_ref().map_or(MAX_IMAGE_SIDE, Gpu::max_texture_side);
+    let prepared = Prepared::with_texture_limit(&scene, &settings, max_texture_side)?;
     let scene_ms = lap(&started) - device_ms;
     let mut renderer = Renderer::new(gpu.as_ref(), &prepared)?;
     let pipeline_ms = lap(&started) - device_ms - scene_ms;

@@ -67,9 +67,14 @@ impl Gpu {
 
     /// Refuses an image this device cannot hold, before any work is done.
     pub fn check_image_size(&self, width: u32, height: u32) -> Result<(), GpuError> {
-        let max_2d = self.device.limits().max_texture_dimension_2d as u64;
+        let max_2d = self.max_texture_side() as u64;
         self.limit("image width", width as u64, max_2d)?;
         self.limit("image height", height as u64, max_2d)
+    }
+
+    /// The largest side of a 2D texture on this device.
+    pub fn max_texture_side(&self) -> u32 {
+        self.device.limits().max_texture_dimension_2d
     }
 
     fn limit(&self, what: &'static str, value: u64, limit: u64) -> Result<(), GpuError> {

@@ -13,7 +13,7 @@ use crate::trace::Aov;
 use std::path::PathBuf;
 use thinfilm_bake::lut::{Lut, LutSpec};
 use thinfilm_bake::lut_file::{self, LutError};
-use thinfilm_bake::{bake, sizing, FilmStack, Illuminant, Spectrum};
+use thinfilm_bake::{progress, sizing, FilmStack, Illuminant, Spectrum};
 
 /// The soap-film LUT committed in `luts/`, built into the binary so that no file is needed.
 const BUILTIN_LUT: &[u8] = include_bytes!("../../luts/soap.exr");
@@ -90,6 +90,16 @@ pub struct Prepared {
 
 impl Prepared {
     pub fn new(scene: &Scene, settings: &Settings) -> Result<Prepared, PrepareError> {
+        Prepared::with_texture_limit(scene, settings, MAX_IMAGE_SIDE)
+    }
+
+    /// As `new`, for a device whose textures are at most `max_texture_side` texels a side: a LUT
+    /// that would be wider is refused before it is baked.
+    pub fn with_texture_limit(
+        scene: &Scene,
+        settings: &Settings,
+        max_texture_side: u32,
+    ) -> Result<Prepared, PrepareError> {
         let bad = |m: String| Err(PrepareError::Settings(m));
         let sides = 1..=MAX_IMAGE_SIDE;
         if !sides.contains(&settings.width) || !sides.contains(&settings.height) {
@@ -147,7 +157,7 @@ impl Prepared {
             vec![Lut { spec, texels: vec![[0.0; 3]; 4] }]
         };
         let luts = match settings.film {
-            FilmMethod::Lut => film_luts(scene, &stacks, settings)?,
+            FilmMethod::Lut => film_luts(scene, &stacks, settings, max_texture_side)?,
             _ => placeholder(),
         };
         let spectrum = settings.film.spectrum(Illuminant::D65);
@@ -221,7 +231,12 @@ impl Prepared {
 /// scene and its range covers the scene's films, it is used and the other films are baked to its
 /// layout; otherwise every film is baked over only the thickness range the scene uses, at the
 /// given LUT's sample density (so at its accuracy, in a smaller table).
-fn film_luts(scene: &Scene, stacks: &[FilmStack], settings: &Settings) -> Result<Vec<Lut>, PrepareError> {
+fn film_luts(
+    scene: &Scene,
+    stacks: &[FilmStack],
+    settings: &Settings,
+    max_texture_side: u32,
+) -> Result<Vec<Lut>, PrepareError> {
     let on_hand = match &settings.lut {
         Some(path) => lut_file::read_lut(path)?,
         None => lut_file::decode(BUILTIN_LUT).expect("the built-in LUT is checked by its tests"),
@@ -234,6 +249,15 @@ fn film_luts(scene: &Scene, stacks: &[FilmStack], settings: &Settings) -> Result
     let (lo, hi) = on_hand.spec.thickness_nm;
     let usable = stacks.contains(&on_hand.spec.stack) && lo <= range.0 && range.1 <= hi;
     let spec = if usable { on_hand.spec } else { sizing::for_range(&on_hand.spec, range) };
+    let limit = (max_texture_side as usize).min(lut_file::MAX_SAMPLES);
+    if spec.width > limit {
+        return Err(PrepareError::Settings(format!(
+            "the films' thickness range {}..{} nm needs a LUT {} samples wide at the LUT's sample \
+             density, over the limit of {limit} (the device's texture size or the LUT format's); \
+             nothing was baked",
+            range.0, range.1, spec.width
+        )));
+    }
     stacks
         .iter()
         .map(|&stack| {
@@ -263,7 +287,7 @@ fn baked_lut(spec: &LutSpec, cache: Option<&std::path::Path>) -> Result<Lut, Pre
         return Ok(lut);
     }
     eprintln!("thinfilm-render: baking a LUT for {spec}");
-    let lut = bake::bake(spec, &|_| {});
+    let lut = progress::bake_with_progress(spec);
     if let Some(path) = path {
         // A cache that cannot be written only costs the next run a bake.
         let written =
