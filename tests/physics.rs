@@ -191,3 +191,42 @@ fn thick_films_converge_to_the_incoherent_sum() {
         }
     }
 }
+
+/// Where thick films become colourless under the 1 nm reference (MODEL.md, Eq. 23): the thickness
+/// past which the direct sum stays within dE2000 0.01 of the incoherent sum at every angle,
+/// scanned from 2 um to 3 mm. The colour falls under 0.01 within a few tens of micrometres, then
+/// comes back near the alias thickness lambda^2 / (2 n2 cos(theta_2) dl), where neighbouring
+/// samples' phases differ by 2 pi and the steps of the binned spectrum show.
+#[test]
+fn thick_films_reach_the_incoherent_limit_only_past_the_sampling_alias() {
+    let spectrum = Spectrum::reference(Illuminant::D65);
+    let cosines = [1.0, 0.7, 0.4, 0.2, 0.1, 0.05, 0.02, 0.005];
+    // The largest dE2000 from the incoherent sum over [d, 1.2 d] and every angle.
+    let worst_from = |stack: FilmStack, d_nm: f64| {
+        let mut worst = 0.0f64;
+        for cos in cosines {
+            let film = stack.at(cos);
+            let (_, s, p) = film.propagating().expect("a real phase at these angles");
+            let incoherent = glam::DVec3::splat(0.5 * (s.incoherent() + p.incoherent()));
+            for k in 0..24 {
+                let rgb = spectrum.film_rgb_at(&film, d_nm * (1.0 + 0.2 * k as f64 / 24.0));
+                worst = worst.max(spectrum.delta_e(rgb, incoherent));
+            }
+        }
+        worst
+    };
+    for (stack, name) in [(FilmStack::SOAP_BUBBLE, "soap"), (FilmStack::OIL_ON_WATER, "oil on water")] {
+        let scan: Vec<(f64, f64)> =
+            (0..45).map(|i| 2000.0 * 1.2f64.powi(i)).map(|d| (d, worst_from(stack, d))).collect();
+        let limit = scan.iter().rev().find(|(_, de)| *de >= 0.01).map_or(2000.0, |(d, _)| 1.2 * d);
+        let worst_in = |range: std::ops::Range<f64>| {
+            scan.iter().filter(|(d, _)| range.contains(d)).map(|s| s.1).fold(0.0, f64::max)
+        };
+        let (before, revival) = (worst_in(2.5e4..4.5e4), worst_in(5e4..2.5e5));
+        eprintln!(
+            "{name}: dE2000 from the incoherent sum at most {before:.4} over 25-45 um, back to \
+             {revival:.4} over 50-250 um, under 0.01 for good past {limit:.0} nm"
+        );
+        assert!(revival > 2.0 * before && limit > 2.5e5, "{name}: {scan:?}");
+    }
+}
