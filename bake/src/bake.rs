@@ -23,7 +23,7 @@ pub fn spectrum_for(spec: &LutSpec) -> Spectrum {
 /// the transform's table is built; then the other rows read it.
 pub fn bake(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> Lut {
     let spectrum = spectrum_for(spec);
-    let harmonics = transform::lut_rows(spec);
+    let harmonics = transform::lut_rows(spec, &spectrum);
     let done = AtomicUsize::new(0);
     let finish_row = |rgb: Vec<DVec3>| -> Vec<[f32; 3]> {
         progress(done.fetch_add(1, Ordering::Relaxed) + 1);

@@ -81,22 +81,8 @@ pub struct SpectralTransform {
 impl SpectralTransform {
     /// The table for `spectrum` over u in [0, u_max].
     pub fn new(spectrum: &Spectrum, u_max: f64) -> Self {
-        let bins: Vec<(f64, f64, DVec3)> = spectrum
-            .samples
-            .iter()
-            .map(|s| {
-                let (kappa, width) = PhaseBin::factors(s.lambda_nm, s.bin_nm);
-                (kappa, width, s.rgb_weight)
-            })
-            .collect();
-        let lo = bins.iter().map(|b| b.0 - 0.5 * b.1).fold(f64::INFINITY, f64::min);
-        let hi = bins.iter().map(|b| b.0 + 0.5 * b.1).fold(0.0, f64::max);
-        let (kappa_0, half_span) = (0.5 * (hi + lo), 0.5 * (hi - lo));
-        // Eq. 22: the sixth derivative of G_c is at most half_span^6 sum|w_c|, so the quintic Hermite
-        // error is at most sqrt(2) (half_span du / 2)^6 / 720 per unit of weight; with sum |C_m| up to
-        // MAX_COEFFICIENT_SUM that is TAYLOR_TOLERANCE / 2.
-        let per_unit = 0.5 * TAYLOR_TOLERANCE / MAX_COEFFICIENT_SUM;
-        let du = 2.0 / half_span * (per_unit * 720.0 / std::f64::consts::SQRT_2).powf(1.0 / 6.0);
+        let bins = bins(spectrum);
+        let (kappa_0, du) = table_layout(&bins);
         let n = (u_max.max(0.0) / du).ceil() as usize + 2;
         // Stepped phasors in u, re-anchored every CHUNK samples so that rounding cannot accumulate.
         const CHUNK: usize = 64;
@@ -139,7 +125,7 @@ impl SpectralTransform {
     /// The table for every film a LUT of this spec tabulates by the transform: the rows whose
     /// harmonics are few enough, at every thickness of the table.
     pub fn for_lut(spec: &LutSpec, spectrum: &Spectrum) -> Self {
-        let rows: Vec<Option<Harmonics>> = lut_rows(spec);
+        let rows = lut_rows(spec, spectrum);
         SpectralTransform::new(spectrum, u_max_of(&rows, spec))
     }
 
@@ -190,9 +176,70 @@ impl SpectralTransform {
     }
 }
 
-/// The harmonics of each row of a LUT of this spec; None where the row is summed directly.
-pub fn lut_rows(spec: &LutSpec) -> Vec<Option<Harmonics>> {
-    (0..spec.height).map(|row| Harmonics::new(&spec.stack.at(spec.cos_at(row)))).collect()
+/// Each spectral sample's bin as (centre, width) in kappa (Eq. 8), and its RGB weight.
+fn bins(spectrum: &Spectrum) -> Vec<(f64, f64, DVec3)> {
+    spectrum
+        .samples
+        .iter()
+        .map(|s| {
+            let (kappa, width) = PhaseBin::factors(s.lambda_nm, s.bin_nm);
+            (kappa, width, s.rgb_weight)
+        })
+        .collect()
+}
+
+/// The middle of the bins' span in kappa and the table spacing (Eq. 22): the sixth derivative of
+/// G_c is at most half_span^6 sum|w_c|, so the quintic Hermite error is at most
+/// sqrt(2) (half_span du / 2)^6 / 720 per unit of weight; with sum |C_m| up to MAX_COEFFICIENT_SUM
+/// that is TAYLOR_TOLERANCE / 2.
+fn table_layout(bins: &[(f64, f64, DVec3)]) -> (f64, f64) {
+    let lo = bins.iter().map(|b| b.0 - 0.5 * b.1).fold(f64::INFINITY, f64::min);
+    let hi = bins.iter().map(|b| b.0 + 0.5 * b.1).fold(0.0, f64::max);
+    let (kappa_0, half_span) = (0.5 * (hi + lo), 0.5 * (hi - lo));
+    let per_unit = 0.5 * TAYLOR_TOLERANCE / MAX_COEFFICIENT_SUM;
+    (kappa_0, 2.0 / half_span * (per_unit * 720.0 / std::f64::consts::SQRT_2).powf(1.0 / 6.0))
+}
+
+/// What the parts of a bake cost on one core, in ns (release build, this project's 2-core
+/// machine; only their ratios matter): a sample of the table, a harmonic of a texel, a texel of
+/// the direct sum.
+const TABLE_SAMPLE_NS: f64 = 9.5e3;
+const HARMONIC_NS: f64 = 60.0;
+const DIRECT_TEXEL_NS: f64 = 2.0e4;
+
+/// The harmonics of each row of a LUT of this spec, None where the row is summed directly: rows
+/// whose series is too long (Eq. 21), and those whose harmonics reach so far in u that extending
+/// the table for them would cost more than summing them directly (thick films at low angles).
+pub fn lut_rows(spec: &LutSpec, spectrum: &Spectrum) -> Vec<Option<Harmonics>> {
+    let mut rows: Vec<Option<Harmonics>> =
+        (0..spec.height).map(|row| Harmonics::new(&spec.stack.at(spec.cos_at(row)))).collect();
+    let (_, du) = table_layout(&bins(spectrum));
+    let d_max = spec.thickness_nm.1;
+    let width = spec.width as f64;
+    // The table's reach, chosen among the rows' own reaches to minimise the modelled cost.
+    let cost = |reach: f64| {
+        let rows_cost: f64 = rows
+            .iter()
+            .map(|h| match h {
+                Some(h) if h.u_max(d_max) <= reach => width * h.c.len() as f64 * HARMONIC_NS,
+                _ => width * DIRECT_TEXEL_NS,
+            })
+            .sum();
+        reach / du * TABLE_SAMPLE_NS + rows_cost
+    };
+    let reach = rows
+        .iter()
+        .flatten()
+        .map(|h| h.u_max(d_max))
+        .chain([0.0])
+        .min_by(|a, b| cost(*a).total_cmp(&cost(*b)))
+        .expect("at least the empty table");
+    for h in &mut rows {
+        if h.as_ref().is_some_and(|h| h.u_max(d_max) > reach) {
+            *h = None;
+        }
+    }
+    rows
 }
 
 /// The largest u that these rows read, over the spec's thickness range.
