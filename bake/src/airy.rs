@@ -240,6 +240,164 @@ impl AirySeries {
     }
 }
 
+/// The s-p cross terms of one film crossing at one angle: the bin averages of r_s conj(r_p) and
+/// of t_s conj(t_p) (the latter scaled to intensity transmittance), which, with R and T = 1 - R
+/// per polarisation, make the crossing's Mueller matrices (runtime/TRANSPORT.md, Eq. T3-T5).
+/// Both are written like Eq. 6, K0 + K_s g(q_s) + conj(K_p g(q_p)) with g(q) = z / (1 - q z), so
+/// that a spectral bin averages them in closed form as Eq. 8 averages R (Eq. T6).
+#[derive(Clone, Copy, Debug)]
+pub struct FilmCrossTerms {
+    /// The bare n1|n3 interface's (r_s conj(r_p), t_s conj(t_p)), for d = 0.
+    bare: [Complex64; 2],
+    regime: CrossRegime,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum CrossRegime {
+    /// Wavelength- and thickness-free: grazing incidence on a film, or a film of the outer index.
+    Constant([Complex64; 2]),
+    Propagating {
+        phase_per_nm: f64,
+        reflect: CrossSeries,
+        transmit: CrossSeries,
+    },
+    /// The amplitudes at z = e^{-decay d / lambda}: no fringes to average (Eq. 9).
+    Evanescent {
+        decay_per_nm: f64,
+        r12: [Complex64; 2],
+        r23: [Complex64; 2],
+        tau: [Complex64; 2],
+        gain: f64,
+    },
+}
+
+/// K0 + K_s g(q_s) + conj(K_p g(q_p)), g(q) = z / (1 - q z) (Eq. T6).
+#[derive(Clone, Copy, Debug)]
+struct CrossSeries {
+    k0: Complex64,
+    k_s: Complex64,
+    k_p: Complex64,
+    q_s: Complex64,
+    q_p: Complex64,
+}
+
+impl CrossSeries {
+    fn bin_average(&self, bin: &PhaseBin) -> Complex64 {
+        self.k0
+            + self.k_s * harmonic_bin_average(self.q_s, bin)
+            + (self.k_p * harmonic_bin_average(self.q_p, bin)).conj()
+    }
+}
+
+/// The mean of g = z / (1 - q z), z = e^{i delta}, over the bin's phase interval (Eq. T7): the
+/// antiderivative (i / q) ln(1 - q z) taken between the ends as one logarithm of their ratio,
+/// 1 + x, so that a narrow bin (small x) loses nothing to cancellation. |q| < 1 keeps 1 - q z in
+/// the right half-plane, so the logarithm is continuous and a bin spanning many fringes is exact.
+fn harmonic_bin_average(q: Complex64, bin: &PhaseBin) -> Complex64 {
+    let (w, z_c) = (bin.width, bin.z);
+    if w == 0.0 {
+        return z_c / (1.0 - q * z_c);
+    }
+    let sin_half = (0.5 * w).sin();
+    if q == Complex64::ZERO {
+        return z_c * (sin_half / (0.5 * w));
+    }
+    let z_a = z_c * Complex64::from_polar(1.0, -0.5 * w);
+    // (1 - q z_b) / (1 - q z_a) = 1 + x, with z_b - z_a = 2 i sin(W / 2) z_c.
+    let x = -(q * z_c * Complex64::new(0.0, 2.0 * sin_half)) / (1.0 - q * z_a);
+    let ln = Complex64::new(0.5 * (x.re * (2.0 + x.re) + x.im * x.im).ln_1p(), x.im.atan2(1.0 + x.re));
+    Complex64::i() * ln / (q * w)
+}
+
+impl FilmStack {
+    /// The cross terms at one angle of incidence, the companion of [`FilmStack::at`].
+    pub fn cross_terms_at(&self, cos_theta_1: f64) -> FilmCrossTerms {
+        let FilmStack { eta_outer: eta_1, eta_film: eta_2, eta_inner: eta_3 } = *self;
+        let cos_1 = Complex64::new(cos_theta_1, 0.0);
+        let cos_2 = cos_theta_in(eta_1, cos_theta_1, eta_2);
+        let cos_3 = cos_theta_in(eta_1, cos_theta_1, eta_3);
+        // Intensity transmittance is |t|^2 eta_3 cos_3 / (eta_1 cos_1) (Born & Wolf, Sec. 1.5.3);
+        // at grazing incidence only the no-interface case transmits (Eq. 9).
+        let gain = if cos_theta_1 > 0.0 {
+            eta_3 * cos_3.re / (eta_1 * cos_theta_1)
+        } else if eta_3 == eta_1 {
+            1.0
+        } else {
+            0.0
+        };
+        let bare = {
+            let r13 = fresnel_r(eta_1, cos_1, eta_3, cos_3);
+            let t13 = fresnel_t(eta_1, eta_3, r13);
+            [r13.0 * r13.1.conj(), t13.0 * t13.1.conj() * gain]
+        };
+        let regime = if cos_theta_1 <= 0.0 && eta_2 != eta_1 {
+            // r12 = -1 for both polarisations: everything reflects, nothing passes.
+            CrossRegime::Constant([Complex64::ONE, Complex64::ZERO])
+        } else if cos_theta_1 <= 0.0 {
+            CrossRegime::Constant(bare)
+        } else {
+            let r12 = fresnel_r(eta_1, cos_1, eta_2, cos_2);
+            let r23 = fresnel_r(eta_2, cos_2, eta_3, cos_3);
+            let (t12, t23) = (fresnel_t(eta_1, eta_2, r12), fresnel_t(eta_2, eta_3, r23));
+            let tau = [t12.0 * t23.0, t12.1 * t23.1];
+            let (r12, r23) = ([r12.0, r12.1], [r23.0, r23.1]);
+            if cos_2.im == 0.0 {
+                let q = [-r12[0] * r23[0], -r12[1] * r23[1]];
+                let den = 1.0 - q[0] * q[1].conj();
+                // r = r12 + t g(q) with t = r23 (1 - r12^2) (Eq. 6), and
+                // g_s conj(g_p) = (1 + q_s g_s + conj(q_p g_p)) / (1 - q_s conj(q_p)).
+                let t = [r23[0] * (1.0 - r12[0] * r12[0]), r23[1] * (1.0 - r12[1] * r12[1])];
+                let tt = t[0] * t[1].conj() / den;
+                let reflect = CrossSeries {
+                    k0: r12[0] * r12[1].conj() + tt,
+                    k_s: r12[1].conj() * t[0] + tt * q[0],
+                    k_p: r12[0].conj() * t[1] + tt.conj() * q[1],
+                    q_s: q[0],
+                    q_p: q[1],
+                };
+                // t = tau e^{i delta / 2} / (1 - q z): the common phase cancels in t_s conj(t_p).
+                let k0 = tau[0] * tau[1].conj() * gain / den;
+                let transmit =
+                    CrossSeries { k0, k_s: k0 * q[0], k_p: k0.conj() * q[1], q_s: q[0], q_p: q[1] };
+                CrossRegime::Propagating { phase_per_nm: 4.0 * PI * eta_2 * cos_2.re, reflect, transmit }
+            } else {
+                CrossRegime::Evanescent { decay_per_nm: 4.0 * PI * eta_2 * cos_2.im, r12, r23, tau, gain }
+            }
+        };
+        FilmCrossTerms { bare, regime }
+    }
+}
+
+impl FilmCrossTerms {
+    /// (r_s conj(r_p), T-scaled t_s conj(t_p)) for a film of `d_nm` at `lambda_nm`, averaged over a
+    /// spectral bin of `bin_nm` (Eq. T6, T7).
+    pub fn at(&self, d_nm: f64, lambda_nm: f64, bin_nm: f64) -> [Complex64; 2] {
+        if d_nm <= 0.0 {
+            return self.bare;
+        }
+        match self.regime {
+            CrossRegime::Constant(terms) => terms,
+            CrossRegime::Propagating { phase_per_nm, reflect, transmit } => {
+                let bin = PhaseBin::new(phase_per_nm * d_nm, lambda_nm, bin_nm);
+                [reflect.bin_average(&bin), transmit.bin_average(&bin)]
+            }
+            CrossRegime::Evanescent { decay_per_nm, r12, r23, tau, gain } => {
+                let z = (-decay_per_nm * d_nm / lambda_nm).exp();
+                let den = |i: usize| 1.0 + r12[i] * r23[i] * z;
+                let r = |i: usize| (r12[i] + r23[i] * z) / den(i);
+                let t = |i: usize| tau[i] * z.sqrt() / den(i);
+                [r(0) * r(1).conj(), t(0) * t(1).conj() * gain]
+            }
+        }
+    }
+}
+
+/// Amplitude transmission coefficients (t_s, t_p) from medium i into medium t, from the
+/// reflection ones (Hecht, Sec. 4.6.2): t_s = 1 + r_s, t_p = (eta_i / eta_t) (1 + r_p).
+fn fresnel_t(eta_i: f64, eta_t: f64, (r_s, r_p): (Complex64, Complex64)) -> (Complex64, Complex64) {
+    (1.0 + r_s, (1.0 + r_p) * (eta_i / eta_t))
+}
+
 /// Largest error in reflectance that `bin_average` accepts from its Taylor form: far below what a
 /// colour difference can show (dE2000 = 0.1 is about 3e-4 in reflectance).
 pub const TAYLOR_TOLERANCE: f64 = 1e-7;
@@ -278,6 +436,94 @@ mod tests {
                         let want = airy_direct(&stack, cos, d, lambda);
                         assert!((got.s - want.s).abs() < 1e-12, "{stack:?} {cos} {d} {lambda}");
                         assert!((got.p - want.p).abs() < 1e-12, "{stack:?} {cos} {d} {lambda}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// The film's amplitudes straight from their definitions (Born & Wolf, Sec. 7.6.1), at one
+    /// phase: (r_s, r_p), (t_s, t_p) and the intensity gain eta_3 cos_3 / (eta_1 cos_1).
+    fn amplitudes_direct(stack: &FilmStack, cos_theta_1: f64, delta: Complex64) -> ([Complex64; 4], f64) {
+        let (e1, e2, e3) = (stack.eta_outer, stack.eta_film, stack.eta_inner);
+        let c1 = Complex64::new(cos_theta_1, 0.0);
+        let c2 = cos_theta_in(e1, cos_theta_1, e2);
+        let c3 = cos_theta_in(e1, cos_theta_1, e3);
+        let r12 = fresnel_r(e1, c1, e2, c2);
+        let r23 = fresnel_r(e2, c2, e3, c3);
+        let t_s = |ti: f64, ci: Complex64, tt: f64, ct: Complex64| 2.0 * ti * ci / (ti * ci + tt * ct);
+        let t_p = |ti: f64, ci: Complex64, tt: f64, ct: Complex64| 2.0 * ti * ci / (tt * ci + ti * ct);
+        let z = (Complex64::i() * delta).exp();
+        let half = (Complex64::i() * delta * 0.5).exp();
+        let r = |a: Complex64, b: Complex64| (a + b * z) / (1.0 + a * b * z);
+        let t = |a: Complex64, b: Complex64, ta: Complex64, tb: Complex64| ta * tb * half / (1.0 + a * b * z);
+        let amplitudes = [
+            r(r12.0, r23.0),
+            r(r12.1, r23.1),
+            t(r12.0, r23.0, t_s(e1, c1, e2, c2), t_s(e2, c2, e3, c3)),
+            t(r12.1, r23.1, t_p(e1, c1, e2, c2), t_p(e2, c2, e3, c3)),
+        ];
+        (amplitudes, e3 * c3.re / (e1 * cos_theta_1))
+    }
+
+    const STACKS: [FilmStack; 4] = [
+        FilmStack::SOAP_BUBBLE,
+        FilmStack::OIL_ON_WATER,
+        FilmStack { eta_outer: 1.5, eta_film: 1.33, eta_inner: 1.5 },
+        FilmStack { eta_outer: 1.0, eta_film: 2.4, eta_inner: 1.5 },
+    ];
+
+    #[test]
+    fn cross_terms_equal_the_amplitudes_and_transmittance_is_one_minus_reflectance() {
+        for stack in STACKS {
+            // cos 0.3 from glass is past the critical angle of its 1.33 film: evanescent.
+            for &cos in &[1.0, 0.9, 0.5, 0.3, 0.05] {
+                let (film, cross) = (stack.at(cos), stack.cross_terms_at(cos));
+                let c2 = cos_theta_in(stack.eta_outer, cos, stack.eta_film);
+                for &d in &[1.0, 37.0, 250.0, 1999.0] {
+                    for &lambda in &[380.0, 555.0, 780.0] {
+                        let delta = 4.0 * PI * stack.eta_film * c2 * d / lambda;
+                        let ([r_s, r_p, t_s, t_p], gain) = amplitudes_direct(&stack, cos, delta);
+                        let got = cross.at(d, lambda, 0.0);
+                        let want = [r_s * r_p.conj(), t_s * t_p.conj() * gain];
+                        let at = format!("{stack:?} cos {cos} d {d} lambda {lambda}");
+                        assert!((got[0] - want[0]).norm() < 1e-12, "{at}: {} against {}", got[0], want[0]);
+                        assert!((got[1] - want[1]).norm() < 1e-12, "{at}: {} against {}", got[1], want[1]);
+                        let r = film.reflectance(d, lambda, 0.0);
+                        assert!((t_s.norm_sqr() * gain - (1.0 - r.s)).abs() < 1e-12, "{at}");
+                        assert!((t_p.norm_sqr() * gain - (1.0 - r.p)).abs() < 1e-12, "{at}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn cross_terms_average_a_bin_as_the_integral_over_its_phase() {
+        for stack in STACKS {
+            for &cos in &[1.0, 0.5, 0.05] {
+                let cross = stack.cross_terms_at(cos);
+                let c2 = cos_theta_in(stack.eta_outer, cos, stack.eta_film);
+                if c2.im != 0.0 {
+                    continue;
+                }
+                // From a bin far narrower than a fringe to one spanning about a hundred.
+                for &(d, bin_nm) in &[(5.0, 1.0), (400.0, 1.0), (3000.0, 5.0), (1e5, 8.0)] {
+                    let lambda = 555.0;
+                    let bin = PhaseBin::new(4.0 * PI * stack.eta_film * c2.re * d, lambda, bin_nm);
+                    let n = 20_000;
+                    let mut want = [Complex64::ZERO; 2];
+                    for k in 0..n {
+                        let delta = bin.delta + bin.width * ((k as f64 + 0.5) / n as f64 - 0.5);
+                        let ([r_s, r_p, t_s, t_p], gain) =
+                            amplitudes_direct(&stack, cos, Complex64::new(delta, 0.0));
+                        want[0] += r_s * r_p.conj() / n as f64;
+                        want[1] += t_s * t_p.conj() * gain / n as f64;
+                    }
+                    let got = cross.at(d, lambda, bin_nm);
+                    for i in 0..2 {
+                        let at = format!("{stack:?} cos {cos} d {d} bin {bin_nm}: term {i}");
+                        assert!((got[i] - want[i]).norm() < 1e-8, "{at}: {} against {}", got[i], want[i]);
                     }
                 }
             }
