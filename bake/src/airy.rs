@@ -258,17 +258,13 @@ enum CrossRegime {
     Constant([Complex64; 2]),
     Propagating {
         phase_per_nm: f64,
+        /// (q_s, q_p) of Eq. 6.
+        q: [Complex64; 2],
         reflect: CrossSeries,
         transmit: CrossSeries,
     },
     /// The amplitudes at z = e^{-decay d / lambda}: no fringes to average (Eq. 9).
-    Evanescent {
-        decay_per_nm: f64,
-        r12: [Complex64; 2],
-        r23: [Complex64; 2],
-        tau: [Complex64; 2],
-        gain: f64,
-    },
+    Evanescent { decay_per_nm: f64, r12: [Complex64; 2], r23: [Complex64; 2], tau: [Complex64; 2], gain: f64 },
 }
 
 /// K0 + K_s g(q_s) + conj(K_p g(q_p)), g(q) = z / (1 - q z) (Eq. T6).
@@ -277,15 +273,13 @@ struct CrossSeries {
     k0: Complex64,
     k_s: Complex64,
     k_p: Complex64,
-    q_s: Complex64,
-    q_p: Complex64,
 }
 
 impl CrossSeries {
-    fn bin_average(&self, bin: &PhaseBin) -> Complex64 {
-        self.k0
-            + self.k_s * harmonic_bin_average(self.q_s, bin)
-            + (self.k_p * harmonic_bin_average(self.q_p, bin)).conj()
+    /// The series at the bin averages `g` = (mean g(q_s), mean g(q_p)), which the reflected and
+    /// the transmitted series share.
+    fn at(&self, g: [Complex64; 2]) -> Complex64 {
+        self.k0 + self.k_s * g[0] + (self.k_p * g[1]).conj()
     }
 }
 
@@ -352,14 +346,11 @@ impl FilmStack {
                     k0: r12[0] * r12[1].conj() + tt,
                     k_s: r12[1].conj() * t[0] + tt * q[0],
                     k_p: r12[0].conj() * t[1] + tt.conj() * q[1],
-                    q_s: q[0],
-                    q_p: q[1],
                 };
                 // t = tau e^{i delta / 2} / (1 - q z): the common phase cancels in t_s conj(t_p).
                 let k0 = tau[0] * tau[1].conj() * gain / den;
-                let transmit =
-                    CrossSeries { k0, k_s: k0 * q[0], k_p: k0.conj() * q[1], q_s: q[0], q_p: q[1] };
-                CrossRegime::Propagating { phase_per_nm: 4.0 * PI * eta_2 * cos_2.re, reflect, transmit }
+                let transmit = CrossSeries { k0, k_s: k0 * q[0], k_p: k0.conj() * q[1] };
+                CrossRegime::Propagating { phase_per_nm: 4.0 * PI * eta_2 * cos_2.re, q, reflect, transmit }
             } else {
                 CrossRegime::Evanescent { decay_per_nm: 4.0 * PI * eta_2 * cos_2.im, r12, r23, tau, gain }
             }
@@ -377,9 +368,10 @@ impl FilmCrossTerms {
         }
         match self.regime {
             CrossRegime::Constant(terms) => terms,
-            CrossRegime::Propagating { phase_per_nm, reflect, transmit } => {
+            CrossRegime::Propagating { phase_per_nm, q, reflect, transmit } => {
                 let bin = PhaseBin::new(phase_per_nm * d_nm, lambda_nm, bin_nm);
-                [reflect.bin_average(&bin), transmit.bin_average(&bin)]
+                let g = q.map(|q| harmonic_bin_average(q, &bin));
+                [reflect.at(g), transmit.at(g)]
             }
             CrossRegime::Evanescent { decay_per_nm, r12, r23, tau, gain } => {
                 let z = (-decay_per_nm * d_nm / lambda_nm).exp();

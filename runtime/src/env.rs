@@ -180,7 +180,7 @@ pub fn dir_to_uv(dir: Vec3) -> Vec2 {
 }
 
 /// Inverse of [`dir_to_uv`], for generating and resampling maps texel by texel.
-fn uv_to_dir(uv: Vec2) -> Vec3 {
+pub fn uv_to_dir(uv: Vec2) -> Vec3 {
     let phi = (uv.x - 0.5) * TAU;
     let (sin_theta, cos_theta) = (uv.y * PI).sin_cos();
     Vec3::new(phi.sin() * sin_theta, cos_theta, -phi.cos() * sin_theta)
@@ -211,7 +211,7 @@ pub fn load(source: &EnvSource, options: &EnvOptions) -> Result<EnvMap, EnvError
 
 impl EnvMap {
     /// Builds the half-float pyramid from full-precision level-0 radiance.
-    fn from_base_level(mut base: EnvLevel, options: &EnvOptions) -> EnvMap {
+    pub fn from_base_level(mut base: EnvLevel, options: &EnvOptions) -> EnvMap {
         let peak = base.texels.iter().flat_map(|texel| texel[..3].iter().copied()).fold(0.0_f32, f32::max);
         let headroom = if peak > HALF_HEADROOM { peak / HALF_HEADROOM } else { 1.0 };
         for texel in &mut base.texels {

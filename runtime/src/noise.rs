@@ -1,6 +1,7 @@
 //! Film thickness over a bubble: the f32 twin of `shaders/noise.wgsl` (same operations, same
 //! order), so the CPU path shades the same film as the GPU. See that file for the model.
 
+use crate::layout::BubbleData;
 use glam::{UVec3, Vec3};
 
 /// Twin of `NOISE_FOLD`, whose comment cites the folding.
@@ -91,6 +92,20 @@ pub struct NoiseFilm {
     pub drainage: f32,
     /// Decorrelates bubbles: an offset into the noise domain.
     pub seed: f32,
+}
+
+impl From<&BubbleData> for NoiseFilm {
+    fn from(b: &BubbleData) -> Self {
+        NoiseFilm {
+            thickness_min_nm: b.thickness_min_nm,
+            thickness_max_nm: b.thickness_max_nm,
+            scale: b.noise_scale,
+            octaves: b.noise_octaves,
+            speed: b.noise_speed,
+            drainage: b.drainage,
+            seed: b.seed,
+        }
+    }
 }
 
 /// How far the warp displaces the fBm, in lattice cells; twin of `NOISE_WARP`, which says why.

@@ -137,10 +137,7 @@ impl Prepared {
             env::load(&e.source, &EnvOptions { rotation_deg: e.rotation_deg, intensity: e.intensity })?;
         let view = View::new(&scene.camera, settings.width, settings.height);
         let skips = settings.skips;
-        // No lookup is finer than a pixel: primary rays spread by one, reflections by more.
-        if skips.env_levels {
-            env.keep_levels_for(view.pixel_angle());
-        }
+        keep_env_levels(&mut env, &view, settings);
         // The shader binds a LUT texture whatever the method; a 2x2 placeholder costs nothing.
         let placeholder = || {
             let spec = LutSpec { width: 2, height: 2, ..LutSpec::soap_default() };
@@ -165,6 +162,12 @@ impl Prepared {
             stacks,
             spectrum,
         })
+    }
+
+    /// Replaces the environment (one built in code), holding the levels `new` would hold.
+    pub fn set_environment(&mut self, mut env: EnvMap, settings: &Settings) {
+        keep_env_levels(&mut env, &self.view, settings);
+        self.env = env;
     }
 
     /// The shader's uniforms at `time` seconds.
@@ -214,6 +217,14 @@ impl Prepared {
             (None, FilmMethod::None) => FilmShading::Constant(glam::Vec3::splat(CONSTANT_REFLECTANCE)),
             (None, _) => FilmShading::Lut(&self.luts),
         }
+    }
+}
+
+/// No lookup is finer than a pixel: primary rays spread by one, reflections by more. The ground
+/// truth (the spectral methods' beauty on the CPU) reads level 0 whatever the footprint.
+fn keep_env_levels(env: &mut EnvMap, view: &View, settings: &Settings) {
+    if settings.skips.env_levels && !matches!(settings.film, FilmMethod::Spectral(_)) {
+        env.keep_levels_for(view.pixel_angle());
     }
 }
 

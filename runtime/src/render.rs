@@ -2,6 +2,7 @@
 
 use crate::frame::Frame;
 use crate::gpu::{Gpu, GpuError, GpuRenderer};
+use crate::ground_truth::GroundTruth;
 use crate::prepare::Prepared;
 use crate::tiles::TILE;
 use crate::trace::Tracer;
@@ -29,7 +30,8 @@ impl std::str::FromStr for Backend {
 }
 
 /// The CPU path: every pixel traced in f32 (rayon over rows), the tiles no bubble covers from the
-/// environment alone, as on the GPU. Beauty is stored at the GPU target's half precision so that
+/// environment alone, as on the GPU; or, for the beauty of the spectral film methods, every pixel
+/// from the ground truth (`ground_truth`). Beauty is stored at the GPU target's half precision so that
 /// both backends hand out identical kinds of frame; the AOVs stay f32.
 pub fn render_cpu(prepared: &Prepared, time: f32) -> Frame {
     let film = prepared.film_shading();
@@ -50,14 +52,19 @@ pub fn render_cpu(prepared: &Prepared, time: f32) -> Frame {
     for &t in &tiles.covered {
         covered[t as usize] = true;
     }
+    let truth = GroundTruth::for_prepared(prepared, time);
     let to_half = prepared.output_is_half();
     let pixels = (0..height)
         .into_par_iter()
         .flat_map_iter(|y| {
-            let (tracer, covered) = (&tracer, &covered);
+            let (tracer, covered, truth) = (&tracer, &covered, &truth);
             (0..width).map(move |x| {
                 let tile = (y / TILE) * tiles.tiles_x + x / TILE;
-                let v = if covered[tile as usize] { tracer.pixel(x, y) } else { tracer.background(x, y) };
+                let v = match truth {
+                    Some(truth) => truth.pixel(&prepared.view, prepared.samples, x, y).as_vec3(),
+                    None if covered[tile as usize] => tracer.pixel(x, y),
+                    None => tracer.background(x, y),
+                };
                 if to_half {
                     let v = v.clamp(glam::Vec3::splat(-HALF_MAX), glam::Vec3::splat(HALF_MAX));
                     v.to_array().map(|c| half::f16::from_f32(c).to_f32())

@@ -126,15 +126,7 @@ impl Tracer<'_> {
         let point = origin + dir * hit.t;
         let normal = (point - Vec3::from_array(b.center)) / b.radius;
         let cos_theta = dir.dot(normal).abs().min(1.0);
-        let film = NoiseFilm {
-            thickness_min_nm: b.thickness_min_nm,
-            thickness_max_nm: b.thickness_max_nm,
-            scale: b.noise_scale,
-            octaves: b.noise_octaves,
-            speed: b.noise_speed,
-            drainage: b.drainage,
-            seed: b.seed,
-        };
+        let film = NoiseFilm::from(b);
         let d_nm = if self.film.needs_thickness() { thickness_nm(normal, &film, self.time) } else { 0.0 };
         let reflectance = self.film.reflectance(b.film_layer, d_nm, cos_theta);
         let reflected = dir - normal * (2.0 * dir.dot(normal));

@@ -1,0 +1,245 @@
+//! The ground truth (`ground_truth`): its own checks against closed forms and the furnace, its
+//! spectral convergence, and the real-time LUT path measured against it (`image_error`).
+
+use glam::{DMat3, DVec3, Vec3};
+use num_complex::Complex64;
+use thinfilm_bake::FilmStack;
+use thinfilm_render::env::EnvSource;
+use thinfilm_render::film::FilmMethod;
+use thinfilm_render::frame::Frame;
+use thinfilm_render::gpu::GpuRenderer;
+use thinfilm_render::ground_truth::{GroundTruth, Radiance};
+use thinfilm_render::image_error::{first_crossing_cos, image_error, ImageError};
+use thinfilm_render::image_scenes::image_scenes;
+use thinfilm_render::prepare::Prepared;
+use thinfilm_render::render::render_cpu;
+use thinfilm_render::scene::{Bubble, Scene};
+use thinfilm_render::trace::Aov;
+use thinfilm_tests::{gpu, settings};
+
+/// A linear environment a + B dir: along a chord family its series sums in closed form.
+struct Linear {
+    a: DVec3,
+    b: DMat3,
+}
+
+impl Linear {
+    fn at(&self, dir: DVec3) -> DVec3 {
+        self.a + self.b * dir
+    }
+}
+
+/// sum_k R^k L(dir_k) where dir_k is `dir` turned k times by the angle from `dir` to `dir_1` (the
+/// chord family's rotation): a geometric series, 1 / (1 - R e^{i alpha}) on the turning part.
+fn chord_series(env: &Linear, dir: DVec3, dir_1: DVec3, r: f64) -> DVec3 {
+    let u = dir.cross(dir_1).normalize();
+    let alpha = dir.cross(dir_1).dot(u).atan2(dir.dot(dir_1));
+    let g = 1.0 / (1.0 - r * Complex64::from_polar(1.0, alpha));
+    let turned = dir * g.re + u.cross(dir) * g.im;
+    env.a / (1.0 - r) + env.b * turned
+}
+
+/// The whole series of one uniform sphere (centre 0, `radius`), per wavelength and polarisation,
+/// for a ray from `origin` along `dir`, filtered to RGB as the ground truth filters.
+fn closed_form(
+    truth: &GroundTruth,
+    env: &Linear,
+    radius: f64,
+    d_nm: f64,
+    origin: DVec3,
+    dir: DVec3,
+) -> DVec3 {
+    let stack = FilmStack::SOAP_BUBBLE;
+    let half_b = origin.dot(dir);
+    let c = origin.length_squared() - radius * radius;
+    let inside = c < 0.0;
+    let t =
+        if inside { -half_b + (half_b * half_b - c).sqrt() } else { -half_b - (half_b * half_b - c).sqrt() };
+    let p1 = origin + dir * t;
+    let n1 = p1 / radius;
+    let cos = dir.dot(n1).abs();
+    let reflect = |d: DVec3, n: DVec3| d - n * (2.0 * d.dot(n));
+    let film = stack.at(cos);
+    truth
+        .spectrum
+        .samples
+        .iter()
+        .map(|s| {
+            let rp = film.reflectance(d_nm, s.lambda_nm, s.bin_nm);
+            let per_polarisation = |r: f64| {
+                if inside {
+                    // T out at once, or R, R^2, ... inside first: sum_k T R^k L(dir_k).
+                    chord_series(env, dir, reflect(dir, n1), r) * (1.0 - r)
+                } else {
+                    // R off the front; T in, then T R^k out after k bounces inside.
+                    let n2 = (p1 + dir * (2.0 * radius * cos)) / radius;
+                    env.at(reflect(dir, n1)) * r
+                        + chord_series(env, dir, reflect(dir, n2), r) * (1.0 - r).powi(2)
+                }
+            };
+            s.rgb_weight * (0.5 * (per_polarisation(rp.s) + per_polarisation(rp.p)))
+        })
+        .sum()
+}
+
+fn uniform_bubble(center: Vec3, radius: f32, d_nm: f32) -> Bubble {
+    Bubble {
+        center,
+        radius,
+        film_ior: 1.33,
+        thickness_min_nm: d_nm,
+        thickness_max_nm: d_nm,
+        noise_scale: 1.0,
+        noise_octaves: 1,
+        noise_speed: 0.0,
+        drainage: 0.0,
+    }
+}
+
+#[test]
+fn one_sphere_equals_its_closed_form_from_outside_and_inside() {
+    let env = Linear {
+        a: DVec3::new(0.5, 0.45, 0.4),
+        b: DMat3::from_cols_array(&[0.2, -0.1, 0.05, 0.05, 0.15, -0.1, -0.1, 0.05, 0.2]),
+    };
+    let field = |dir: DVec3| env.at(dir);
+    for d_nm in [400.0, 800.0] {
+        let mut scene = Scene::builtin();
+        scene.bubbles = vec![uniform_bubble(Vec3::ZERO, 1.0, d_nm)];
+        let prepared =
+            Prepared::new(&scene, &settings(8, 8, 1, FilmMethod::Spectral(None), Aov::Beauty)).unwrap();
+        let truth = GroundTruth {
+            radiance: Radiance::Function(&field),
+            ..GroundTruth::for_prepared(&prepared, 0.0).unwrap()
+        };
+        let mut worst = 0.0f64;
+        for (origin, aim) in [
+            (DVec3::new(0.0, 0.3, 3.6), DVec3::ZERO),
+            (DVec3::new(0.3, 0.2, 0.5), DVec3::new(0.0, 0.0, -0.5)),
+        ] {
+            // From through the centre out to a few thousandths of the silhouette.
+            for h in [0.02, 0.3, 0.6, 0.8, 0.95, 0.99, 0.999] {
+                for side in [DVec3::X, DVec3::new(-0.3, 0.9, 0.1).normalize()] {
+                    let dir = (aim + side * h - origin).normalize();
+                    let got = truth.trace(origin, dir);
+                    let want = closed_form(&truth, &env, 1.0, d_nm as f64, origin, dir);
+                    let error = (got.radiance - want).abs().max_element();
+                    worst = worst.max(error);
+                    assert!(
+                        error <= 1e-6,
+                        "d {d_nm} from {origin} along {dir}: {} against {want}",
+                        got.radiance
+                    );
+                    // What is cut bounds what is missing.
+                    assert!(
+                        error <= got.remainder.abs().max_element() * 2.0 + 1e-12,
+                        "{error} {:?}",
+                        got.remainder
+                    );
+                }
+            }
+        }
+        eprintln!("{d_nm} nm: ground truth against the closed form, worst {worst:e}");
+    }
+}
+
+#[test]
+fn a_uniform_environment_gives_its_radiance_back() {
+    // Exactly representable in half floats, as the environment stores it.
+    let radiance = [0.75f32, 0.5, 0.25];
+    let mut scenes: Vec<Scene> = image_scenes().into_iter().map(|s| s.scene).collect();
+    // Noisy films crossing each other's reflections.
+    scenes.push(Scene::builtin());
+    for mut scene in scenes {
+        scene.environment.source = EnvSource::Color(radiance);
+        let prepared =
+            Prepared::new(&scene, &settings(32, 18, 1, FilmMethod::Spectral(None), Aov::Beauty)).unwrap();
+        let truth = GroundTruth::for_prepared(&prepared, 0.0).unwrap();
+        let l = Vec3::from(radiance).as_dvec3();
+        let (mut worst, mut worst_account, mut crossings) = (0.0f64, 0.0f64, 0);
+        for y in 0..18 {
+            for x in 0..32 {
+                let dir = prepared.view.ray(x, y, glam::Vec2::splat(0.5)).as_dvec3();
+                let traced = truth.trace(prepared.view.origin.as_dvec3(), dir);
+                worst = worst.max((traced.radiance - l).abs().max_element());
+                // Energy is conserved exactly: what reaches the camera and what was cut add up to L.
+                worst_account =
+                    worst_account.max((traced.radiance + traced.remainder * l - l).abs().max_element());
+                crossings += traced.crossings;
+            }
+        }
+        eprintln!(
+            "furnace, {} bubbles: worst {worst:e}, accounting {worst_account:e}, {crossings} crossings",
+            scene.bubbles.len()
+        );
+        assert!(worst <= 1e-6, "{} bubbles: {worst:e}", scene.bubbles.len());
+        assert!(worst_account <= 1e-12, "{worst_account:e}");
+    }
+}
+
+/// Renders an image scene at `width` x `height`, one sample, with `film`: on the CPU (the ground
+/// truth for the spectral methods) or on the GPU.
+fn render(
+    scene: &thinfilm_render::image_scenes::ImageScene,
+    film: FilmMethod,
+    on_gpu: bool,
+    size: (u32, u32),
+) -> (Frame, Vec<Option<f32>>) {
+    let prepared = scene.prepare(&settings(size.0, size.1, 1, film, Aov::Beauty)).unwrap();
+    let frame = if on_gpu {
+        GpuRenderer::new(gpu(), &prepared).unwrap().render(0.0).unwrap()
+    } else {
+        render_cpu(&prepared, 0.0)
+    };
+    (frame, first_crossing_cos(&prepared))
+}
+
+fn row(name: &str, e: &ImageError) -> String {
+    format!(
+        "| {name} | {:.3} / {:.3} / {:.3} | {:.3} / {:.3} / {:.3} | {:+.2}% |",
+        e.interior.mean,
+        e.interior.p99,
+        e.interior.max,
+        e.rim.mean,
+        e.rim.p99,
+        e.rim.max,
+        100.0 * e.luminance_bias
+    )
+}
+
+#[test]
+fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
+    for scene in image_scenes() {
+        let (reference, classes) = render(&scene, FilmMethod::Spectral(None), false, (64, 36));
+        let (coarse, _) = render(&scene, FilmMethod::Spectral(Some(81)), false, (64, 36));
+        let e = image_error(&coarse, &reference, &classes, 1.0);
+        eprintln!("{}", row(scene.name, &e));
+        assert!(e.interior.pixels + e.rim.pixels > 200, "{}: the bubble covers the view", scene.name);
+        assert!(e.interior.p99 <= 0.1 && e.rim.p99 <= 0.1, "{}: {e:?}", scene.name);
+    }
+}
+
+#[test]
+fn the_lut_path_against_the_truth() {
+    eprintln!("| scene | path | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
+    for scene in image_scenes() {
+        let started = std::time::Instant::now();
+        let size = (64, 36);
+        let (truth, classes) = render(&scene, FilmMethod::Spectral(None), false, size);
+        let (cpu, _) = render(&scene, FilmMethod::Lut, false, size);
+        let (gpu, _) = render(&scene, FilmMethod::Lut, true, size);
+        let zero = image_error(&truth, &truth, &classes, 1.0);
+        assert_eq!((zero.interior.max, zero.rim.max, zero.luminance_bias), (0.0, 0.0, 0.0));
+        for (path, frame) in [("lut, CPU", &cpu), ("lut, GPU", &gpu)] {
+            eprintln!(
+                "{}",
+                row(&format!("{} | {path}", scene.name), &image_error(frame, &truth, &classes, 1.0))
+            );
+        }
+        // Both real-time twins share one transport model: they differ only by f32 rounding.
+        let twins = image_error(&gpu, &cpu, &classes, 1.0);
+        eprintln!("{}", row(&format!("{} | GPU against CPU", scene.name), &twins));
+        eprintln!("({:.1} s)", started.elapsed().as_secs_f64());
+        assert!(twins.interior.p99 <= 0.1 && twins.rim.p99 <= 0.1, "{}: {twins:?}", scene.name);
+    }
+}
