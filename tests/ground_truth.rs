@@ -10,10 +10,10 @@ use thinfilm_render::frame::Frame;
 use thinfilm_render::gpu::GpuRenderer;
 use thinfilm_render::ground_truth::{GroundTruth, Radiance};
 use thinfilm_render::image_error::{first_crossing_cos, image_error, ImageError};
-use thinfilm_render::image_scenes::image_scenes;
+use thinfilm_render::image_scenes::{image_scenes, uniform_bubble};
 use thinfilm_render::prepare::Prepared;
 use thinfilm_render::render::render_cpu;
-use thinfilm_render::scene::{Bubble, Scene};
+use thinfilm_render::scene::Scene;
 use thinfilm_render::trace::Aov;
 use thinfilm_tests::{gpu, settings};
 
@@ -80,20 +80,6 @@ fn closed_form(
             s.rgb_weight * (0.5 * (per_polarisation(rp.s) + per_polarisation(rp.p)))
         })
         .sum()
-}
-
-fn uniform_bubble(center: Vec3, radius: f32, d_nm: f32) -> Bubble {
-    Bubble {
-        center,
-        radius,
-        film_ior: 1.33,
-        thickness_min_nm: d_nm,
-        thickness_max_nm: d_nm,
-        noise_scale: 1.0,
-        noise_octaves: 1,
-        noise_speed: 0.0,
-        drainage: 0.0,
-    }
 }
 
 #[test]

@@ -71,8 +71,8 @@ impl ImageScene {
     }
 }
 
-/// A uniform soap film of `d_nm`.
-fn bubble(center: Vec3, radius: f32, d_nm: f32) -> Bubble {
+/// A bubble of uniform soap film, `d_nm` thick.
+pub fn uniform_bubble(center: Vec3, radius: f32, d_nm: f32) -> Bubble {
     Bubble {
         center,
         radius,
@@ -102,7 +102,7 @@ pub fn image_scenes() -> Vec<ImageScene> {
     let environment = Environment { source: EnvSource::Color([0.0; 3]), rotation_deg: 0.0, intensity: 1.0 };
     let scene =
         |camera: Camera, bubbles: Vec<Bubble>| Scene { camera, environment: environment.clone(), bubbles };
-    let one = |d_nm: f32| vec![bubble(Vec3::ZERO, 1.0, d_nm)];
+    let one = |d_nm: f32| vec![uniform_bubble(Vec3::ZERO, 1.0, d_nm)];
     let entry = |name, scene, sky, rotation_deg| ImageScene { name, scene, sky, rotation_deg };
     vec![
         entry("one bubble, 400 nm, two-tone sky", scene(outside, one(400.0)), Sky::TwoTone, 0.0),
@@ -110,7 +110,7 @@ pub fn image_scenes() -> Vec<ImageScene> {
         entry("one bubble, 800 nm, coloured lobes", scene(outside, one(800.0)), Sky::Lobes, 0.0),
         entry(
             "camera inside a bubble, 400 nm",
-            scene(inside, vec![bubble(Vec3::ZERO, 3.0, 400.0)]),
+            scene(inside, vec![uniform_bubble(Vec3::ZERO, 3.0, 400.0)]),
             Sky::Lobes,
             0.0,
         ),
@@ -119,8 +119,8 @@ pub fn image_scenes() -> Vec<ImageScene> {
             scene(
                 outside,
                 vec![
-                    bubble(Vec3::new(-0.45, 0.0, 0.0), 0.8, 400.0),
-                    bubble(Vec3::new(0.5, 0.15, -0.3), 0.7, 600.0),
+                    uniform_bubble(Vec3::new(-0.45, 0.0, 0.0), 0.8, 400.0),
+                    uniform_bubble(Vec3::new(0.5, 0.15, -0.3), 0.7, 600.0),
                 ],
             ),
             Sky::Lobes,
