@@ -229,3 +229,46 @@ fn the_lut_path_against_the_truth() {
         assert!(twins.interior.p99 <= 0.1 && twins.rim.p99 <= 0.1, "{}: {twins:?}", scene.name);
     }
 }
+
+/// Renders a ground truth on the rays of `prepared`, one sample, in f32.
+fn render_truth(truth: &GroundTruth, prepared: &Prepared) -> Frame {
+    let view = &prepared.view;
+    let pixels = (0..view.height)
+        .flat_map(|y| (0..view.width).map(move |x| (x, y)))
+        .map(|(x, y)| truth.pixel(view, 1, x, y).as_vec3().to_array())
+        .collect();
+    Frame { width: view.width, height: view.height, pixels }
+}
+
+#[test]
+fn where_the_lut_path_error_comes_from() {
+    // The real-time transport with the exact film (the GPU's --film spectral), the ground truth
+    // with s and p averaged at every crossing, and the LUT path, each against the ground truth.
+    eprintln!("| scene | against the truth | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
+    for scene in image_scenes().into_iter().filter(|s| s.scene.bubbles.len() == 1) {
+        let size = (64, 36);
+        let prepared =
+            scene.prepare(&settings(size.0, size.1, 1, FilmMethod::Spectral(None), Aov::Beauty)).unwrap();
+        let classes = first_crossing_cos(&prepared);
+        let truth = GroundTruth::for_prepared(&prepared, 0.0).unwrap();
+        let reference = render_truth(&truth, &prepared);
+        let unpolarised = render_truth(&GroundTruth { polarised: false, ..truth }, &prepared);
+        let realtime_exact_film = GpuRenderer::new(gpu(), &prepared).unwrap().render(0.0).unwrap();
+        let (lut, _) = render(&scene, FilmMethod::Lut, true, size);
+        let mut errors = Vec::new();
+        for (what, frame) in [
+            ("s and p averaged at each crossing", &unpolarised),
+            ("real-time transport, exact film", &realtime_exact_film),
+            ("real-time transport, LUT", &lut),
+        ] {
+            let e = image_error(frame, &reference, &classes, 1.0);
+            eprintln!("{}", row(&format!("{} | {what}", scene.name), &e));
+            errors.push(e);
+        }
+        // The film's share is the LUT's: the exact film's transport error is the LUT path's.
+        let (exact, lut) = (errors[1], errors[2]);
+        assert!((exact.interior.p99 - lut.interior.p99).abs() < 0.1, "{}: {exact:?} {lut:?}", scene.name);
+        // Polarisation shows in every scene: averaging s and p alone moves colours visibly.
+        assert!(errors[0].interior.p99 > 0.3, "{}: {:?}", scene.name, errors[0]);
+    }
+}

@@ -21,7 +21,7 @@ use crate::trace::Aov;
 use glam::DVec3;
 use num_complex::Complex64;
 use stokes::{Diattenuator, Rotation, Row, DETECTOR};
-use thinfilm_bake::{FilmStack, Spectrum};
+use thinfilm_bake::{FilmStack, Polarised, Spectrum};
 
 /// A path part is followed through films until the largest of its intensity weights over the
 /// wavelengths falls below this. Where bubbles overlap, a ray's paths branch into hundreds of
@@ -61,6 +61,9 @@ pub struct GroundTruth<'a> {
     pub spectrum: &'a Spectrum,
     pub time: f32,
     pub radiance: Radiance<'a>,
+    /// s and p carried apart (true, the ground truth). False averages them at every crossing,
+    /// as the real-time path does: a diagnostic, to measure what polarisation alone accounts for.
+    pub polarised: bool,
 }
 
 /// One traced ray.
@@ -98,6 +101,7 @@ impl<'a> GroundTruth<'a> {
             spectrum,
             time,
             radiance: Radiance::Map(&prepared.env),
+            polarised: true,
         })
     }
 
@@ -179,6 +183,7 @@ impl<'a> GroundTruth<'a> {
             (Vec::with_capacity(rows.len()), Vec::with_capacity(rows.len()));
         for (sample, w) in self.spectrum.samples.iter().zip(&rows) {
             let r = film.reflectance(d_nm, sample.lambda_nm, sample.bin_nm);
+            let r = if self.polarised { r } else { Polarised { s: r.unpolarised(), p: r.unpolarised() } };
             let [r_cross, t_cross] =
                 cross.map_or([Complex64::ZERO; 2], |c| c.at(d_nm, sample.lambda_nm, sample.bin_nm));
             reflected.push(Diattenuator::new(r.s, r.p, r_cross).apply(w));
