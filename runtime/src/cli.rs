@@ -68,7 +68,9 @@ struct Args {
     #[arg(long, default_value = "auto")]
     backend: Backend,
     /// Film colour: lut (the baked table), spectral (direct 1 nm spectral sum per pixel: the
-    /// reference), spectral:N (N wavelength bins), rgb3 (Airy at three wavelengths as R, G, B),
+    /// reference; with --backend cpu the beauty is the ground truth, spectral and polarised
+    /// through every bounce, runtime/TRANSPORT.md), spectral:N (N wavelength bins), rgb3 (Airy at
+    /// three wavelengths as R, G, B),
     /// belcour (Belcour & Barla 2017's analytic integration, under equal-energy light), or none
     /// (a constant colour and no thickness field: the cost floor).
     #[arg(long, default_value = "lut")]
