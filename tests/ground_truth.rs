@@ -272,3 +272,64 @@ fn where_the_lut_path_error_comes_from() {
         assert!(errors[0].interior.p99 > 0.3, "{}: {:?}", scene.name, errors[0]);
     }
 }
+
+#[test]
+fn two_reflections_at_brewster_angle_follow_malus_law() {
+    // A ray reflects off bubble A at Brewster's angle (tan theta = 1.33), where a soap film of any
+    // thickness reflects no p (r12_p = r23_p = 0), so the light it sends to the camera is pure s.
+    // Before that it reflected off bubble B, also at Brewster's angle, in a plane of incidence
+    // turned by psi about the ray: B passes s_B, and A keeps the cos^2(psi) of it that is s_A. The
+    // environment is a narrow lobe about that path's exit direction, so the pixel is its weight:
+    // 1/2 cos^2(psi) R_s,A R_s,B per wavelength, and 1/4 R_A R_B with s and p averaged.
+    let theta = 1.33f64.atan();
+    let (sin, cos) = theta.sin_cos();
+    let dir = DVec3::NEG_Z;
+    let p_a = DVec3::new(0.0, 0.0, -5.0);
+    let n_a = DVec3::new(sin, 0.0, cos);
+    let r_a = dir - n_a * (2.0 * dir.dot(n_a));
+    let p_b = p_a + r_a * 5.0;
+    let d_nm = 300.0;
+    for psi_deg in [0.0f64, 30.0, 60.0, 90.0] {
+        let psi = psi_deg.to_radians();
+        // The normal at B: Brewster's angle from -r_a, its plane turned by psi from A's (x-z).
+        let across = DVec3::Y * psi.sin() + r_a.cross(DVec3::Y) * psi.cos();
+        let n_b = -r_a * cos + across * sin;
+        let r_b = r_a - n_b * (2.0 * r_a.dot(n_b));
+        let mut scene = Scene::builtin();
+        scene.bubbles = vec![
+            uniform_bubble((p_a - n_a).as_vec3(), 1.0, d_nm as f32),
+            uniform_bubble((p_b - n_b).as_vec3(), 1.0, d_nm as f32),
+        ];
+        let prepared =
+            Prepared::new(&scene, &settings(8, 8, 1, FilmMethod::Spectral(None), Aov::Beauty)).unwrap();
+        // The bubbles are stored in f32: take the geometry they have.
+        let centre = |i: usize| DVec3::from_array(prepared.bubbles[i].center.map(f64::from));
+        let (n_a, n_b) = ((p_a - centre(0)).normalize(), (p_b - centre(1)).normalize());
+        let (cos_a, cos_b) = (-dir.dot(n_a), -r_a.dot(n_b));
+        // 1 mrad wide: the f32 centres turn the path by ~1e-7 rad, which then costs 1e-8 of it.
+        let lobe = move |d: DVec3| DVec3::splat((-(d - r_b).length_squared() / 1e-6).exp());
+        let truth = GroundTruth {
+            radiance: Radiance::Function(&lobe),
+            ..GroundTruth::for_prepared(&prepared, 0.0).unwrap()
+        };
+        let got = truth.trace(DVec3::ZERO, dir).radiance;
+        let unpolarised = GroundTruth { polarised: false, ..truth }.trace(DVec3::ZERO, dir).radiance;
+        let stack = FilmStack::SOAP_BUBBLE;
+        let (film_a, film_b) = (stack.at(cos_a), stack.at(cos_b));
+        let (mut want, mut want_unpolarised) = (DVec3::ZERO, DVec3::ZERO);
+        for s in &truth.spectrum.samples {
+            let r_a = film_a.reflectance(d_nm, s.lambda_nm, s.bin_nm);
+            let r_b = film_b.reflectance(d_nm, s.lambda_nm, s.bin_nm);
+            // In the f32 geometry p is extinguished only to ~1e-14, so it is kept.
+            let (c2, s2) = (psi.cos().powi(2), psi.sin().powi(2));
+            let weight = 0.5 * (c2 * (r_a.s * r_b.s + r_a.p * r_b.p) + s2 * (r_a.s * r_b.p + r_a.p * r_b.s));
+            want += s.rgb_weight * weight;
+            want_unpolarised += s.rgb_weight * (r_a.unpolarised() * r_b.unpolarised());
+        }
+        eprintln!(
+            "psi {psi_deg}: {got} (Malus: {want}), averaged s and p: {unpolarised} ({want_unpolarised})"
+        );
+        assert!((got - want).abs().max_element() < 1e-6 * want_unpolarised.max_element(), "psi {psi_deg}");
+        assert!((unpolarised - want_unpolarised).abs().max_element() < 1e-6 * want_unpolarised.max_element());
+    }
+}
