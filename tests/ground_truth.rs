@@ -193,12 +193,23 @@ fn row(name: &str, e: &ImageError) -> String {
     )
 }
 
+/// The image scenes' size in these tests: small, since the ground truth takes seconds a scene.
+const SIZE: (u32, u32) = (64, 36);
+
+/// The 1 nm ground truth of every image scene, and its pixel classes, rendered once for the tests
+/// that need them (two overlapping bubbles take most of a minute).
+fn truths() -> &'static [(Frame, Vec<Option<f32>>)] {
+    static TRUTHS: std::sync::OnceLock<Vec<(Frame, Vec<Option<f32>>)>> = std::sync::OnceLock::new();
+    TRUTHS.get_or_init(|| {
+        image_scenes().iter().map(|scene| render(scene, FilmMethod::Spectral(None), false, SIZE)).collect()
+    })
+}
+
 #[test]
 fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
-    for scene in image_scenes() {
-        let (reference, classes) = render(&scene, FilmMethod::Spectral(None), false, (64, 36));
-        let (coarse, _) = render(&scene, FilmMethod::Spectral(Some(81)), false, (64, 36));
-        let e = image_error(&coarse, &reference, &classes, 1.0);
+    for (scene, (reference, classes)) in image_scenes().iter().zip(truths()) {
+        let (coarse, _) = render(scene, FilmMethod::Spectral(Some(81)), false, SIZE);
+        let e = image_error(&coarse, reference, classes, 1.0);
         eprintln!("{}", row(scene.name, &e));
         assert!(e.interior.pixels + e.rim.pixels > 200, "{}: the bubble covers the view", scene.name);
         assert!(e.interior.p99 <= 0.1 && e.rim.p99 <= 0.1, "{}: {e:?}", scene.name);
@@ -208,13 +219,11 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
 #[test]
 fn the_lut_path_against_the_truth() {
     eprintln!("| scene | path | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
-    for scene in image_scenes() {
+    for (scene, (truth, classes)) in image_scenes().iter().zip(truths()) {
         let started = std::time::Instant::now();
-        let size = (64, 36);
-        let (truth, classes) = render(&scene, FilmMethod::Spectral(None), false, size);
-        let (cpu, _) = render(&scene, FilmMethod::Lut, false, size);
-        let (gpu, _) = render(&scene, FilmMethod::Lut, true, size);
-        let zero = image_error(&truth, &truth, &classes, 1.0);
+        let (cpu, _) = render(scene, FilmMethod::Lut, false, SIZE);
+        let (gpu, _) = render(scene, FilmMethod::Lut, true, SIZE);
+        let zero = image_error(truth, truth, classes, 1.0);
         assert_eq!((zero.interior.max, zero.rim.max, zero.luminance_bias), (0.0, 0.0, 0.0));
         for (path, frame) in [("lut, CPU", &cpu), ("lut, GPU", &gpu)] {
             eprintln!(
@@ -246,15 +255,14 @@ fn where_the_lut_path_error_comes_from() {
     // with s and p averaged at every crossing, and the LUT path, each against the ground truth.
     eprintln!("| scene | against the truth | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
     for scene in image_scenes().into_iter().filter(|s| s.scene.bubbles.len() == 1) {
-        let size = (64, 36);
         let prepared =
-            scene.prepare(&settings(size.0, size.1, 1, FilmMethod::Spectral(None), Aov::Beauty)).unwrap();
+            scene.prepare(&settings(SIZE.0, SIZE.1, 1, FilmMethod::Spectral(None), Aov::Beauty)).unwrap();
         let classes = first_crossing_cos(&prepared);
         let truth = GroundTruth::for_prepared(&prepared, 0.0).unwrap();
         let reference = render_truth(&truth, &prepared);
         let unpolarised = render_truth(&GroundTruth { polarised: false, ..truth }, &prepared);
         let realtime_exact_film = GpuRenderer::new(gpu(), &prepared).unwrap().render(0.0).unwrap();
-        let (lut, _) = render(&scene, FilmMethod::Lut, true, size);
+        let (lut, _) = render(&scene, FilmMethod::Lut, true, SIZE);
         let mut errors = Vec::new();
         for (what, frame) in [
             ("s and p averaged at each crossing", &unpolarised),

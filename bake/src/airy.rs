@@ -292,11 +292,11 @@ fn harmonic_bin_average(q: Complex64, bin: &PhaseBin) -> Complex64 {
     if w == 0.0 {
         return z_c / (1.0 - q * z_c);
     }
-    let sin_half = (0.5 * w).sin();
+    let (sin_half, cos_half) = (0.5 * w).sin_cos();
     if q == Complex64::ZERO {
         return z_c * (sin_half / (0.5 * w));
     }
-    let z_a = z_c * Complex64::from_polar(1.0, -0.5 * w);
+    let z_a = z_c * Complex64::new(cos_half, -sin_half);
     // (1 - q z_b) / (1 - q z_a) = 1 + x, with z_b - z_a = 2 i sin(W / 2) z_c.
     let x = -(q * z_c * Complex64::new(0.0, 2.0 * sin_half)) / (1.0 - q * z_a);
     let ln = Complex64::new(0.5 * (x.re * (2.0 + x.re) + x.im * x.im).ln_1p(), x.im.atan2(1.0 + x.re));
