@@ -228,11 +228,11 @@ fn the_lut_path_against_the_truth() {
         for (path, frame) in [("lut, CPU", &cpu), ("lut, GPU", &gpu)] {
             eprintln!(
                 "{}",
-                row(&format!("{} | {path}", scene.name), &image_error(frame, &truth, &classes, 1.0))
+                row(&format!("{} | {path}", scene.name), &image_error(frame, truth, classes, 1.0))
             );
         }
         // Both real-time twins share one transport model: they differ only by f32 rounding.
-        let twins = image_error(&gpu, &cpu, &classes, 1.0);
+        let twins = image_error(&gpu, &cpu, classes, 1.0);
         eprintln!("{}", row(&format!("{} | GPU against CPU", scene.name), &twins));
         eprintln!("({:.1} s)", started.elapsed().as_secs_f64());
         assert!(twins.interior.p99 <= 0.1 && twins.rim.p99 <= 0.1, "{}: {twins:?}", scene.name);
