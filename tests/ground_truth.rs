@@ -6,6 +6,7 @@ use num_complex::Complex64;
 use thinfilm_bake::FilmStack;
 use thinfilm_render::env::EnvSource;
 use thinfilm_render::film::FilmMethod;
+use thinfilm_render::frame::Aov;
 use thinfilm_render::frame::Frame;
 use thinfilm_render::gpu::GpuRenderer;
 use thinfilm_render::ground_truth::{GroundTruth, Radiance};
@@ -14,7 +15,6 @@ use thinfilm_render::image_scenes::{image_scenes, uniform_bubble};
 use thinfilm_render::prepare::Prepared;
 use thinfilm_render::render::render_cpu;
 use thinfilm_render::scene::Scene;
-use thinfilm_render::trace::Aov;
 use thinfilm_tests::{gpu, settings};
 
 /// A linear environment a + B dir: along a chord family its series sums in closed form.

@@ -3,29 +3,31 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 use thinfilm_render::film::FilmMethod;
+use thinfilm_render::frame::Aov;
 use thinfilm_render::frame::Frame;
 use thinfilm_render::gpu::{Gpu, GpuRenderer};
 use thinfilm_render::prepare::{Prepared, Settings};
 use thinfilm_render::render::render_cpu;
 use thinfilm_render::scene::Scene;
-use thinfilm_render::trace::Aov;
 
 /// A path inside the repository.
 pub fn repo_path(relative: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(relative)
 }
 
-/// The one device the tests share. CI installs Mesa's software Vulkan driver, so a missing
-/// adapter is a broken setup, not a reason to skip.
+/// The one device the tests share (`WGPU_BACKEND` picks its API). CI installs Mesa's software
+/// Vulkan and GL drivers, so a missing adapter is a broken setup, not a reason to skip.
 pub fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
     GPU.get_or_init(|| {
-        Gpu::new().unwrap_or_else(|e| panic!("{e} (install mesa-vulkan-drivers for the software adapter)"))
+        Gpu::new().unwrap_or_else(|e| {
+            panic!("{e} (install mesa-vulkan-drivers libvulkan1, or libegl1 libgl1-mesa-dri for GL)")
+        })
     })
 }
 
 pub fn settings(width: u32, height: u32, samples: u32, film: FilmMethod, aov: Aov) -> Settings {
-    Settings { width, height, samples, film, aov, lut: None, lut_cache: None, skips: Default::default() }
+    Settings::new(width, height, samples, film, aov)
 }
 
 pub fn render_gpu(scene: &Scene, settings: &Settings, time: f32) -> Frame {

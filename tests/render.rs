@@ -2,13 +2,13 @@
 //! physical facts a thin shell must obey.
 
 use glam::{DVec3, Vec3};
+use thinfilm_bake::measure::percentile;
 use thinfilm_bake::{Illuminant, Spectrum};
 use thinfilm_render::env::EnvSource;
 use thinfilm_render::film::FilmMethod;
-use thinfilm_render::frame::{srgb_encode, tone_map, Frame};
+use thinfilm_render::frame::{Aov, Frame};
 use thinfilm_render::prepare::{Settings, Skips};
 use thinfilm_render::scene::{Bubble, Camera, Scene};
-use thinfilm_render::trace::Aov;
 use thinfilm_tests::{render_gpu, render_on_cpu, settings};
 
 fn bubble(center: Vec3, radius: f32) -> Bubble {
@@ -18,11 +18,6 @@ fn bubble(center: Vec3, radius: f32) -> Bubble {
 fn with_env(mut scene: Scene, source: EnvSource) -> Scene {
     scene.environment.source = source;
     scene
-}
-
-/// Display value (tone-mapped, sRGB-encoded, 0..1) of a linear pixel.
-fn display(p: [f32; 3]) -> [f32; 3] {
-    p.map(|c| srgb_encode(tone_map(c)))
 }
 
 /// Pixels on a silhouette: whose first film differs from a neighbour's by over 50 nm of
@@ -50,12 +45,7 @@ fn assert_gpu_matches_cpu(scene: &Scene, s: &Settings, time: f32, label: &str) {
     // stay under 0.1/255: about one step at most, on average (llvmpipe: 0.012/255). A sample that
     // grazes a silhouette can land on either side and move its pixel by up to 1/samples of the edge
     // contrast: at most 1% of the silhouette pixels may differ by more than one 8-bit step.
-    let diffs: Vec<f32> = gpu
-        .pixels
-        .iter()
-        .zip(&cpu.pixels)
-        .map(|(a, b)| display(*a).iter().zip(display(*b)).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max))
-        .collect();
+    let diffs = thinfilm_render::self_check::display_differences(&gpu, &cpu);
     let mean = diffs.iter().sum::<f32>() / diffs.len() as f32;
     let over = diffs.iter().filter(|&&d| d > 1.0 / 255.0).count();
     let silhouette = silhouette_pixels(scene, s, time);
@@ -69,19 +59,45 @@ fn assert_gpu_matches_cpu(scene: &Scene, s: &Settings, time: f32, label: &str) {
     assert!(over * 100 <= silhouette, "{label}: {over} pixels differ by more than one 8-bit step");
 }
 
+/// The built-in bubbles before the procedural sky (unturned), smooth at the scale of a texel: what
+/// is left between the paths is the tracer's own arithmetic.
+fn in_the_sky(scene: Scene) -> Scene {
+    let mut scene = with_env(scene, EnvSource::Sky);
+    scene.environment.rotation_deg = 0.0;
+    scene
+}
+
 #[test]
 fn gpu_and_cpu_agree_from_the_lut() {
-    assert_gpu_matches_cpu(
-        &Scene::builtin(),
-        &settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty),
-        1.5,
-        "LUT",
+    let s = settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty);
+    assert_gpu_matches_cpu(&in_the_sky(Scene::builtin()), &s, 1.5, "LUT");
+}
+
+/// The built-in scene as it is shipped, in the city photograph. The hardware sampler filters the
+/// environment with fixed-point weights where the CPU
+/// weighs in f32; on a photo's sharp texel-to-texel edges that moves a pixel by up to 2.9/255
+/// with no bubble in the view at all (0.08/255 on average, 199 of 57,600 pixels over 1/255). So
+/// this frame is held to the goals every adapter is held to at start-up
+/// (`self_check::MAX_MEAN_DIFFERENCE`, `MAX_SHARE_OVER_2`), not to the sky's one step.
+#[test]
+fn the_shipped_scene_renders_the_same_on_gpu_and_cpu_within_the_self_check_goals() {
+    use thinfilm_render::self_check::{display_differences, MAX_MEAN_DIFFERENCE, MAX_SHARE_OVER_2};
+    let (scene, s) = (Scene::builtin(), settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty));
+    let diffs = display_differences(&render_gpu(&scene, &s, 1.5), &render_on_cpu(&scene, &s, 1.5));
+    let mean = diffs.iter().sum::<f32>() / diffs.len() as f32;
+    let over_2 = diffs.iter().filter(|&&d| d > 2.0 / 255.0).count();
+    eprintln!(
+        "GPU vs CPU (shipped scene, city): mean display difference {:.4}/255, {over_2} of {} pixels over 2/255",
+        mean * 255.0,
+        diffs.len()
     );
+    assert!(mean <= MAX_MEAN_DIFFERENCE, "mean display difference {}/255", mean * 255.0);
+    assert!(over_2 as f32 <= MAX_SHARE_OVER_2 * diffs.len() as f32, "{over_2} pixels over 2/255");
 }
 
 #[test]
 fn three_thousand_bubbles_render_the_same_on_gpu_and_cpu() {
-    let scene = thinfilm_render::film_bench::bubble_layer(3000);
+    let scene = in_the_sky(Scene::bubble_layer(3000));
     let s = settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty);
     assert_gpu_matches_cpu(&scene, &s, 0.5, "3000 bubbles");
     // The hierarchy loses no bubble: as many pixels meet a film on both paths, and many do.
@@ -110,8 +126,7 @@ fn gpu_lut_matches_the_cpu_spectral_reference() {
         .collect();
     assert!(errors.len() > 5000, "the bubbles cover {} pixels", errors.len());
     errors.sort_by(f64::total_cmp);
-    let p99 = errors[errors.len() * 99 / 100];
-    let max = *errors.last().unwrap();
+    let (p99, max) = (percentile(&errors, 0.99), percentile(&errors, 1.0));
     eprintln!(
         "GPU LUT vs CPU spectral, reflectance AOV over {} pixels: dE2000 p99 {p99:.3}, max {max:.3}",
         errors.len()
@@ -121,6 +136,34 @@ fn gpu_lut_matches_the_cpu_spectral_reference() {
     // and the GPU's LUT sampler is the CPU's to 1e-6 (`shader_twins`), so the frame must stay
     // within those.
     assert!(p99 <= 0.043 && max <= 0.060, "dE2000 p99 {p99:.3}, max {max:.3}");
+}
+
+/// The built-in scene's films share one stack, so its LUT array holds one film: on GL that array
+/// was once created as a plain 2D texture and read as zero, and no bubble reflected anything.
+#[test]
+fn a_scene_of_one_film_reflects_the_same_on_gpu_and_cpu() {
+    let scene = Scene::builtin();
+    let s = settings(320, 180, 1, FilmMethod::Lut, Aov::Reflectance);
+    let prepared = thinfilm_render::prepare::Prepared::new(&scene, &s).unwrap();
+    assert_eq!(prepared.luts.len(), 1, "the built-in bubbles share one film");
+    let (gpu, cpu) = (render_gpu(&scene, &s, 0.0), render_on_cpu(&scene, &s, 0.0));
+    let films = |f: &Frame| f.pixels.iter().filter(|p| **p != [0.0; 3]).count();
+    let (gpu_films, cpu_films) = (films(&gpu), films(&cpu));
+    let max = gpu
+        .pixels
+        .iter()
+        .zip(&cpu.pixels)
+        .flat_map(|(g, c)| g.iter().zip(c).map(|(a, b)| (a - b).abs()))
+        .fold(0.0, f32::max);
+    eprintln!("one-film reflectance AOV: {gpu_films} film pixels on the GPU, {cpu_films} on the CPU, max difference {max:.2e}");
+    assert!(cpu_films > 5000, "the bubbles cover {cpu_films} pixels");
+    assert!(
+        gpu_films.abs_diff(cpu_films) <= cpu_films / 1000,
+        "{gpu_films} film pixels on the GPU, {cpu_films} on the CPU"
+    );
+    // Both paths sample the same f32 LUT with the same bilinear code (`shader_twins` holds them
+    // within 1e-6); what is left is the thickness noise, compiled differently on each side.
+    assert!(max <= 2e-3, "reflectance differs by {max}");
 }
 
 #[test]
@@ -336,9 +379,9 @@ fn every_film_method_renders_the_same_on_gpu_and_cpu() {
 #[test]
 fn skipping_work_changes_no_pixel() {
     // The built-in three bubbles, and one alone (whose reflected rays test only its own shell).
-    let mut single = Scene::builtin();
+    let mut single = in_the_sky(Scene::builtin());
     single.bubbles.truncate(1);
-    for scene in [Scene::builtin(), single] {
+    for scene in [in_the_sky(Scene::builtin()), single] {
         let on = settings(96, 54, 2, FilmMethod::Lut, Aov::Beauty);
         let off = Settings {
             skips: Skips { tiles: false, bvh: false, reflections: false, env_levels: false },

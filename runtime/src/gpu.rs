@@ -3,12 +3,11 @@
 //! adapter, device, resources, pipelines; each frame only updates the time.
 
 use crate::frame::Frame;
-use crate::layout::Params;
+use crate::layout::{Params, SpectralSampleData};
 use crate::prepare::Prepared;
-use bytemuck::{Pod, Zeroable};
+use bytemuck::Zeroable;
 use std::sync::mpsc;
 use thinfilm_bake::lut::Precision;
-use thinfilm_bake::Spectrum;
 
 /// The shader, as the runtime loads it: the files are concatenated (WGSL declarations may come
 /// in any order).
@@ -19,13 +18,14 @@ pub const SHADER_SOURCE: &str = concat!(
     include_str!("../../shaders/film_lut.wgsl"),
     include_str!("../../shaders/film_spectral.wgsl"),
     include_str!("../../shaders/film_belcour.wgsl"),
-    include_str!("../../shaders/film_pass.wgsl"),
 );
 
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
     #[error("no GPU adapter found ({0}); use --backend cpu to render on the CPU")]
     NoAdapter(String),
+    #[error("no adapter {index}: wgpu sees {count} here (thinfilm-render --list-adapters numbers them)")]
+    NoSuchAdapter { index: usize, count: usize },
     #[error("the GPU adapter refused a device: {0}")]
     Device(String),
     #[error("{what} {value} exceeds this adapter's limit of {limit} ({adapter})")]
@@ -42,13 +42,12 @@ pub struct Gpu {
 }
 
 impl Gpu {
+    /// The adapter wgpu prefers among those `WGPU_BACKEND` allows (all when unset).
     pub fn new() -> Result<Gpu, GpuError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            ..Default::default()
-        }))
-        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        crate::adapter::open(crate::adapter::Backend::Gpu, None)
+    }
+
+    pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Gpu, GpuError> {
         let info = adapter.get_info();
         // The adapter's own limits, so large frames fit wherever the hardware allows.
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -62,7 +61,7 @@ impl Gpu {
 
     /// "name (backend, device type)", for logs and benchmark lines.
     pub fn describe(&self) -> String {
-        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
+        crate::adapter::describe(&self.info)
     }
 
     /// Refuses an image this device cannot hold, before any work is done.
@@ -83,22 +82,29 @@ impl Gpu {
     /// Refuses resources this device cannot hold.
     pub fn check_limits(&self, prepared: &Prepared) -> Result<(), GpuError> {
         let limits = self.device.limits();
-        let limit = |what, value: u64, limit: u64| {
-            if value > limit {
-                Err(GpuError::Limit { what, value, limit, adapter: self.describe() })
-            } else {
-                Ok(())
-            }
-        };
+        let limit = |what, value, limit| self.limit(what, value, limit);
         let max_2d = limits.max_texture_dimension_2d as u64;
         limit("image width", prepared.view.width as u64, max_2d)?;
         limit("image height", prepared.view.height as u64, max_2d)?;
         limit("environment width", prepared.env.levels[0].width as u64, max_2d)?;
         limit("LUT width", prepared.luts[0].spec.width as u64, max_2d)?;
+        let spec = prepared.luts[0].spec;
         limit(
             "LUT layers (distinct films)",
-            prepared.luts.len() as u64,
+            lut_layers(prepared.luts.len(), spec.width, spec.height) as u64,
             limits.max_texture_array_layers as u64,
+        )?;
+        // GLES 3.1 guarantees only four storage buffers to a compute shader; the tracer binds more.
+        let storage_buffers = trace_bindings()
+            .iter()
+            .filter(|b| {
+                matches!(b, wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { .. }, .. })
+            })
+            .count();
+        limit(
+            "storage buffers per shader stage",
+            storage_buffers as u64,
+            limits.max_storage_buffers_per_shader_stage as u64,
         )?;
         let storage = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
         let pixels = prepared.view.width as u64 * prepared.view.height as u64;
@@ -107,30 +113,6 @@ impl Gpu {
         limit("bubble buffer bytes", bubble_bytes, storage)?;
         limit("bubble hierarchy bytes", std::mem::size_of_val(prepared.bvh.nodes.as_slice()) as u64, storage)
     }
-}
-
-/// One wavelength sample of the spectral path (WGSL `SpectralSample`).
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-pub struct SpectralSampleData {
-    lambda_nm: f32,
-    bin_nm: f32,
-    pad: [f32; 2],
-    rgb_weight: [f32; 4],
-}
-
-/// The shader's wavelength samples of a spectral sum.
-pub fn spectral_sample_data(spectrum: &Spectrum) -> Vec<SpectralSampleData> {
-    spectrum
-        .samples
-        .iter()
-        .map(|s| SpectralSampleData {
-            lambda_nm: s.lambda_nm as f32,
-            bin_nm: s.bin_nm as f32,
-            pad: [0.0; 2],
-            rgb_weight: s.rgb_weight.as_vec3().extend(0.0).to_array(),
-        })
-        .collect()
 }
 
 /// One dispatch of a frame: a pipeline over a list of tiles.
@@ -178,22 +160,14 @@ impl<'g> GpuRenderer<'g> {
         let bubbles = buffer(device, "bubbles", &nonempty(&prepared.bubbles), storage);
         let nodes = buffer(device, "bvh", &nonempty(&prepared.bvh.nodes), storage);
         let spectral = match &prepared.spectrum {
-            Some(spectrum) => spectral_sample_data(spectrum),
+            Some(spectrum) => SpectralSampleData::of(spectrum),
             None => vec![Zeroable::zeroed()],
         };
         let spectral =
             buffer(device, "spectral", bytemuck::cast_slice(&spectral), wgpu::BufferUsages::STORAGE);
         let env = upload_env(gpu, prepared);
         let env_view = env.create_view(&Default::default());
-        let env_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("env"),
-            address_mode_u: wgpu::AddressMode::Repeat,
-            address_mode_v: wgpu::AddressMode::ClampToEdge,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Linear,
-            ..Default::default()
-        });
+        let env_sampler = env_sampler(device);
         let lut = upload_luts(gpu, prepared);
         let lut_view = lut.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
@@ -286,11 +260,7 @@ pub fn shader_constants(prepared: &Prepared) -> Vec<(&'static str, f64)> {
 }
 
 /// A storage buffer a shader writes `size` bytes to, and the buffer they are copied to for reading.
-pub(crate) fn output_and_readback(
-    device: &wgpu::Device,
-    label: &str,
-    size: u64,
-) -> (wgpu::Buffer, wgpu::Buffer) {
+pub fn output_and_readback(device: &wgpu::Device, label: &str, size: u64) -> (wgpu::Buffer, wgpu::Buffer) {
     let make = |label: &str, usage| {
         device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
@@ -305,7 +275,7 @@ pub(crate) fn output_and_readback(
 
 /// Waits for the GPU, maps `buffer` (whose copy was submitted), returns what `read` makes of its
 /// bytes, and unmaps it.
-pub(crate) fn read_buffer<T>(
+pub fn read_buffer<T>(
     gpu: &Gpu,
     buffer: &wgpu::Buffer,
     read: impl FnOnce(&[u8]) -> T,
@@ -323,8 +293,8 @@ pub(crate) fn read_buffer<T>(
     Ok(value)
 }
 
-/// The tracer's bindings, shared by its two entry points (each uses only some of them).
-fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+/// The tracer's bindings by number, shared by its two entry points (each uses only some of them).
+fn trace_bindings() -> [wgpu::BindingType; 9] {
     use wgpu::{BindingType as B, BufferBindingType as Buf};
     let buffer = |ty| B::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
     let texture = |filterable, view_dimension| B::Texture {
@@ -333,7 +303,7 @@ fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Pipeline
         multisampled: false,
     };
     let read = Buf::Storage { read_only: true };
-    let types = [
+    [
         buffer(Buf::Uniform),
         buffer(read),
         texture(true, wgpu::TextureViewDimension::D2),
@@ -343,8 +313,11 @@ fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Pipeline
         buffer(Buf::Storage { read_only: false }),
         buffer(read),
         buffer(read),
-    ];
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = types
+    ]
+}
+
+fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = trace_bindings()
         .into_iter()
         .enumerate()
         .map(|(i, ty)| wgpu::BindGroupLayoutEntry {
@@ -367,10 +340,10 @@ fn trace_layout(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Pipeline
 }
 
 /// A bind group of `layout` from (binding, resource) pairs.
-pub(crate) fn bind_group<const N: usize>(
+pub fn bind_group<'a>(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
-    resources: [(u32, wgpu::BindingResource); N],
+    resources: impl IntoIterator<Item = (u32, wgpu::BindingResource<'a>)>,
 ) -> wgpu::BindGroup {
     let entries: Vec<wgpu::BindGroupEntry> =
         resources.into_iter().map(|(binding, resource)| wgpu::BindGroupEntry { binding, resource }).collect();
@@ -400,7 +373,7 @@ pub fn compute_pipeline(
     })
 }
 
-pub(crate) fn buffer(
+pub fn buffer(
     device: &wgpu::Device,
     label: &str,
     contents: &[u8],
@@ -408,6 +381,19 @@ pub(crate) fn buffer(
 ) -> wgpu::Buffer {
     use wgpu::util::DeviceExt;
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+}
+
+/// Trilinear, longitude repeating and latitude clamped: the lookups `EnvMap::sample` emulates.
+fn env_sampler(device: &wgpu::Device) -> wgpu::Sampler {
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("env"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    })
 }
 
 fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
@@ -451,9 +437,24 @@ fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     texture
 }
 
+/// Layers of the LUT texture array: one per film, and never a count that a backend may create as
+/// anything but a 2D array. wgpu's GL backend cannot be told a texture's view dimension and
+/// guesses it from the layer count (wgpu-hal `gles::Texture::get_info_from_desc`; wgpu issues
+/// 2161, 4665, 7428): one layer makes a plain 2D texture, which the shader's `texture_2d_array`
+/// reads as zero (no film reflects), and a multiple of six on a square texture a cube map. The
+/// spare layer is never read.
+pub(crate) fn lut_layers(films: usize, width: usize, height: usize) -> u32 {
+    let layers = (films as u32).max(2);
+    if width == height && layers.is_multiple_of(6) {
+        layers + 1
+    } else {
+        layers
+    }
+}
+
 /// All films' LUTs as layers of one texture array, in the file's precision (read with
 /// `textureLoad`, so float LUTs need no filterable format).
-pub(crate) fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
+pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     let spec = prepared.luts[0].spec;
     let (format, texel_bytes) = match spec.precision {
         Precision::Half => (wgpu::TextureFormat::Rgba16Float, 8),
@@ -462,7 +463,7 @@ pub(crate) fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     let size = wgpu::Extent3d {
         width: spec.width as u32,
         height: spec.height as u32,
-        depth_or_array_layers: prepared.luts.len() as u32,
+        depth_or_array_layers: lut_layers(prepared.luts.len(), spec.width, spec.height),
     };
     let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("lut"),
@@ -499,4 +500,21 @@ pub(crate) fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
         );
     }
     texture
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lut_layers;
+
+    #[test]
+    fn the_lut_array_never_has_a_layer_count_a_backend_takes_for_another_kind() {
+        for films in 1..=40 {
+            for (width, height) in [(1024, 256), (64, 64)] {
+                let layers = lut_layers(films, width, height);
+                assert!(layers as usize >= films.max(2), "{films} films: {layers} layers");
+                let cube_compatible = width == height && layers.is_multiple_of(6);
+                assert!(!cube_compatible, "{films} films, {width}x{height}: {layers} layers");
+            }
+        }
+    }
 }

@@ -139,7 +139,8 @@ impl Scene {
         })
     }
 
-    /// Three bubbles of different sizes and films before the built-in sky.
+    /// Three bubbles of different sizes and films in the built-in city HDRI, turned by 150 degrees:
+    /// the scene `runtime/scenes/city.toml` writes down.
     pub fn builtin() -> Scene {
         let bubble = |center: Vec3, radius: f32, min: f32, max: f32, seed_scale: f32, drainage: f32| Bubble {
             center,
@@ -159,13 +160,35 @@ impl Scene {
                 up: Vec3::Y,
                 fov_y_deg: 40.0,
             },
-            environment: Environment { source: EnvSource::Sky, rotation_deg: 0.0, intensity: 1.0 },
+            environment: Environment { source: EnvSource::City, rotation_deg: 150.0, intensity: 1.0 },
             bubbles: vec![
                 bubble(Vec3::new(-0.3, 0.1, 0.0), 1.25, 20.0, 900.0, 1.3, 0.6),
                 bubble(Vec3::new(1.75, -0.55, 0.8), 0.6, 60.0, 500.0, 2.0, 0.3),
                 bubble(Vec3::new(-2.1, 0.95, -1.2), 0.45, 250.0, 1500.0, 1.7, 0.2),
             ],
         }
+    }
+
+    /// The built-in scene with `n` bubbles in one layer across its view, smaller as they get more,
+    /// so that together they cover about the same share of the image and a ray meets about one:
+    /// a frame's cost should then stay with the pixels covered, whatever `n` is.
+    pub fn bubble_layer(n: usize) -> Scene {
+        let mut scene = Scene::builtin();
+        let template = scene.bubbles[0];
+        // 7 x 3.6 scene units seen at about 6 units; n pi r^2 = 8 of its 25.
+        let radius = (8.0 / (std::f32::consts::PI * n as f32)).sqrt().min(1.2);
+        scene.bubbles = (0..n)
+            .map(|i| {
+                let weyl = |a: f32| (0.5 + i as f32 * a).fract();
+                let center = Vec3::new(
+                    (weyl(0.754_877_7) - 0.5) * 7.0,
+                    (weyl(0.569_840_3) - 0.5) * 3.6,
+                    -weyl(0.1) * radius,
+                );
+                Bubble { center, radius, ..template }
+            })
+            .collect();
+        scene
     }
 
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
@@ -354,7 +377,7 @@ mod tests {
 
     #[test]
     fn relative_environment_paths_follow_the_scene_file() {
-        let text = example_text().replace("source = \"sky\"", "source = \"maps/city.exr\"");
+        let text = example_text().replace("source = \"city\"", "source = \"maps/city.exr\"");
         let scene = Scene::parse(&text, Path::new("/data/scenes/a.toml")).unwrap();
         assert_eq!(
             scene.environment.source,
