@@ -20,7 +20,7 @@ mod sample;
 mod sky;
 mod source;
 
-pub use sample::dir_to_uv;
+pub use sample::{dir_to_uv, uv_to_dir};
 pub use sky::SKY_SUN_DIRECTION;
 pub use source::{EnvOptions, EnvSource, Mapping};
 

@@ -12,7 +12,7 @@ const HALF_HEADROOM: f32 = 32768.0;
 
 impl EnvMap {
     /// Builds the half-float pyramid from full-precision level-0 radiance.
-    pub(super) fn from_base_level(mut base: EnvLevel, options: &EnvOptions) -> EnvMap {
+    pub fn from_base_level(mut base: EnvLevel, options: &EnvOptions) -> EnvMap {
         let peak = base.texels.iter().flat_map(|texel| texel[..3].iter().copied()).fold(0.0_f32, f32::max);
         let headroom = if peak > HALF_HEADROOM { peak / HALF_HEADROOM } else { 1.0 };
         for texel in &mut base.texels {

@@ -12,7 +12,7 @@ pub fn dir_to_uv(dir: Vec3) -> Vec2 {
 }
 
 /// Inverse of [`dir_to_uv`], for generating and resampling maps texel by texel.
-pub(super) fn uv_to_dir(uv: Vec2) -> Vec3 {
+pub fn uv_to_dir(uv: Vec2) -> Vec3 {
     let phi = (uv.x - 0.5) * TAU;
     let (sin_theta, cos_theta) = (uv.y * PI).sin_cos();
     Vec3::new(phi.sin() * sin_theta, cos_theta, -phi.cos() * sin_theta)
