@@ -48,3 +48,16 @@ fn a_256_kib_lut_reaches_half_a_unit_of_de2000() {
     let error = accuracy_of(&read_lut(&path).unwrap());
     assert!(error.main.max <= 0.5, "cos >= 0.02: {}", error.main);
 }
+
+#[test]
+fn an_acescg_lut_meets_the_same_goals_back_in_xyz() {
+    // measure() takes the reference sum in the LUT's primaries and compares in CIELAB, that is
+    // after converting both back to XYZ.
+    let spec = LutSpec { primaries: thinfilm_bake::Primaries::AcesCg, ..LutSpec::soap_default() };
+    let error = accuracy_of(&bake::bake(&spec, &|_| {}));
+    let rec709 = accuracy_of(&read_lut(&repo_path("luts/soap.exr")).unwrap());
+    println!("acescg: {} / grazing {}; rec709: {}", error.main, error.grazing, rec709.main);
+    assert!(error.main.count >= POINTS, "{error:?}");
+    assert!(error.main.max <= 0.1, "cos >= 0.02: {} at {:?}", error.main, error.main.worst);
+    assert!(error.grazing.max <= 1.0, "cos < 0.02: {} at {:?}", error.grazing, error.grazing.worst);
+}

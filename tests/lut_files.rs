@@ -5,7 +5,7 @@ use std::path::Path;
 use thinfilm_bake::bake;
 use thinfilm_bake::lut::{Lut, LutSpec, Precision};
 use thinfilm_bake::lut_file::{header_text, read_lut, write_lut, ATTRIBUTE};
-use thinfilm_bake::FilmStack;
+use thinfilm_bake::{FilmStack, Primaries};
 use thinfilm_tests::repo_path;
 
 #[test]
@@ -35,6 +35,24 @@ fn round_trip_keeps_every_texel_and_parameter() {
         write_lut(&path, &lut).unwrap();
         assert_eq!(read_lut(&path).unwrap(), lut, "{precision:?}");
     }
+}
+
+#[test]
+fn a_version_1_lut_without_primaries_reads_as_rec709_and_other_primaries_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let lut = small_lut(Precision::Half);
+    let v1 = header_text(&lut.spec)
+        .replace("version = 2", "version = 1")
+        .replace("linear RGB in the primaries below,", "linear Rec.709 RGB,")
+        .replace("primaries = rec709\n", "");
+    let path = dir.path().join("v1.exr");
+    write_exr(&path, (lut.spec.width, lut.spec.height), half_planes(&lut), Some(&v1));
+    assert_eq!(read_lut(&path).unwrap(), lut);
+    let aces = bake::bake(&LutSpec { primaries: Primaries::AcesCg, ..lut.spec }, &|_| {});
+    assert!(header_text(&aces.spec).contains("primaries = acescg\n"));
+    assert_ne!(aces.texels, lut.texels);
+    write_lut(&path, &aces).unwrap();
+    assert_eq!(read_lut(&path).unwrap(), aces);
 }
 
 /// Writes an EXR with the given channels (name, values as f32 or f16) and header text.
@@ -83,10 +101,21 @@ fn malformed_luts_are_rejected_with_their_reason() {
     case(half_planes(&lut), Some(&format!("{good}n_film = 1.5\n")), size, "'n_film': appears twice");
     case(
         half_planes(&lut),
-        Some(&good.replace("version = 1", "version = 7")),
+        Some(&good.replace("version = 2", "version = 7")),
         size,
         "7 is not a version this reader knows",
     );
+    case(
+        half_planes(&lut),
+        Some(&good.replace("primaries = rec709", "primaries = p3")),
+        size,
+        "unknown primaries 'p3'",
+    );
+    case(half_planes(&lut), Some(&good.replace("primaries = rec709\n", "")), size, "'primaries': missing");
+    let v1 = good
+        .replace("version = 2", "version = 1")
+        .replace("linear RGB in the primaries below,", "linear Rec.709 RGB,");
+    case(half_planes(&lut), Some(&v1), size, "'primaries': is not a key of format version 1");
     case(
         half_planes(&lut),
         Some(&good.replace("thickness_max_nm = 2000", "thickness_max_nm = -5")),

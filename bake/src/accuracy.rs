@@ -97,8 +97,10 @@ pub fn test_points(spec: &LutSpec, n_random: usize, seed: u64) -> Vec<Point> {
     points
 }
 
-/// dE2000 between what `lut` returns at each point and the direct sum of `reference` there.
+/// dE2000 between what `lut` returns at each point and the direct sum of `reference` there, the
+/// sum taken in the LUT's primaries.
 pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
+    let reference = &reference.clone().in_primaries(lut.spec.primaries);
     let errors: Vec<(f64, Point)> = points
         .par_iter()
         .map(|&p| {

@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The spectral sum that a LUT of this spec tabulates.
 pub fn spectrum_for(spec: &LutSpec) -> Spectrum {
-    Spectrum::new(spec.illuminant, WavelengthGrid::Step(spec.step_nm))
+    Spectrum::new(spec.illuminant, WavelengthGrid::Step(spec.step_nm)).in_primaries(spec.primaries)
 }
 
 /// Bakes the table. `progress` is called with the number of rows done after each row.

@@ -10,7 +10,7 @@ use thinfilm_bake::accuracy::{self, Accuracy};
 use thinfilm_bake::belcour::belcour_rgb;
 use thinfilm_bake::lut::{Axis, Lut, LutSpec, Precision};
 use thinfilm_bake::method::{FilmMethod, CONSTANT_REFLECTANCE};
-use thinfilm_bake::{bake, lut_file, sizing, FilmStack, Illuminant, Spectrum, WavelengthGrid};
+use thinfilm_bake::{bake, lut_file, sizing, FilmStack, Illuminant, Primaries, Spectrum, WavelengthGrid};
 
 #[derive(Parser)]
 #[command(
@@ -19,7 +19,7 @@ use thinfilm_bake::{bake, lut_file, sizing, FilmStack, Illuminant, Spectrum, Wav
     about = "Bake thin-film interference colours into an EXR lookup table",
     long_about = "Tabulates the reflectance of a thin film (multiple-beam Airy sum, s and p \
         polarisation, integrated against the CIE 1931 observer under an illuminant, in linear \
-        Rec.709 RGB) over film thickness and cos(theta), writes it as an OpenEXR LUT, and reports \
+        Rec.709, Rec.2020 or ACEScg RGB) over film thickness and cos(theta), writes it as an OpenEXR LUT, and reports \
         the LUT's error against the direct 1 nm spectral sum as CIEDE2000.\n\n\
         With no options it writes the default soap-film LUT to thinfilm_lut.exr.",
     args_conflicts_with_subcommands = true,
@@ -34,7 +34,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Read lines "d_nm cos_theta" on standard input, print "r g b" (linear Rec.709) for each.
+    /// Read lines "d_nm cos_theta" on standard input, print "r g b" (linear, in --primaries) for each.
     #[command(allow_negative_numbers = true)]
     Eval(EvalArgs),
     /// Bake every size from 128x32 to 2048x512, half and float, and print the table of file size
@@ -70,6 +70,10 @@ struct Physics {
     /// Wavelength step of the spectral sum, in nm (360-830 nm).
     #[arg(long, default_value_t = 1.0)]
     step: f64,
+    /// RGB space of the colours: rec709, rec2020 or acescg (AP1, ~D60 white). A perfect reflector
+    /// is (1, 1, 1) in each: other whites than D65 are reached by Bradford adaptation.
+    #[arg(long, default_value = "rec709")]
+    primaries: Primaries,
 }
 
 impl Physics {
@@ -184,6 +188,7 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
         illuminant: args.physics.illuminant,
         step_nm: args.physics.step()?,
         precision: args.precision,
+        primaries: args.physics.primaries,
     };
     let (lut, error) = match args.max_error {
         None => {
@@ -248,12 +253,24 @@ fn eval(args: &EvalArgs) -> Result<()> {
         _ => None,
     };
     let stack = args.physics.stack()?;
+    let primaries = args.physics.primaries;
+    if let Some(lut) = lut.as_ref().filter(|l| l.spec.primaries != primaries) {
+        bail!(
+            "--lut {} holds {} colours, not --primaries {primaries}; bake one with --primaries {primaries}",
+            args.lut.as_ref().expect("a LUT was read").display(),
+            lut.spec.primaries
+        );
+    }
+    if method == FilmMethod::Belcour && primaries != Primaries::Rec709 {
+        bail!("--film belcour is Rec.709 only (its shader twin converts to Rec.709); use --primaries rec709");
+    }
     let spectrum = match method {
         FilmMethod::Spectral(None) => {
             Some(Spectrum::new(args.physics.illuminant, WavelengthGrid::Step(args.physics.step()?)))
         }
         other => other.spectrum(args.physics.illuminant),
-    };
+    }
+    .map(|s| s.in_primaries(primaries));
     let stdin = std::io::stdin();
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for (n, line) in stdin.lock().lines().enumerate() {

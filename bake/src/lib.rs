@@ -1,5 +1,5 @@
 //! Spectral thin-film interference, written once: Fresnel coefficients, the Airy multiple-beam
-//! sum, CIE integration to linear Rec.709, and the EXR lookup table that the renderer samples.
+//! sum, CIE integration to linear RGB (Rec.709, Rec.2020 or ACEScg), and the EXR lookup table that the renderer samples.
 //! The model and its equations are in `MODEL.md` beside this crate.
 
 pub mod accuracy;
@@ -19,4 +19,5 @@ pub mod spectral;
 
 pub use airy::{FilmAtAngle, FilmStack, Polarised};
 pub use cie::Illuminant;
+pub use colour::Primaries;
 pub use spectral::{Spectrum, WavelengthGrid};

@@ -4,11 +4,13 @@
 
 use crate::airy::FilmStack;
 use crate::cie::Illuminant;
+use crate::colour::Primaries;
 use std::fmt;
 use std::str::FromStr;
 
 /// Bumped whenever the meaning of a header key or of the texels changes.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version 2 adds the `primaries` key; version 1 files, which lack it, are Rec.709.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// How a physical coordinate x in [min, max] maps to the normalised texture coordinate u in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -140,6 +142,8 @@ pub struct LutSpec {
     pub illuminant: Illuminant,
     pub step_nm: f64,
     pub precision: Precision,
+    /// The RGB space of the texels.
+    pub primaries: Primaries,
 }
 
 impl LutSpec {
@@ -156,6 +160,7 @@ impl LutSpec {
             illuminant: Illuminant::D65,
             step_nm: 1.0,
             precision: Precision::Half,
+            primaries: Primaries::Rec709,
         }
     }
 
@@ -176,7 +181,7 @@ pub struct Lut {
 }
 
 impl Lut {
-    /// Linear Rec.709 reflectance at (d, cos theta), bilinear between the four nearest samples.
+    /// Linear RGB reflectance (in `spec.primaries`) at (d, cos theta), bilinear between the four nearest samples.
     /// The shader's `lut_sample` does the same operations in the same order.
     pub fn sample(&self, d_nm: f32, cos_theta: f32) -> [f32; 3] {
         let s = &self.spec;
@@ -204,7 +209,7 @@ impl fmt::Display for LutSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{}x{} {} LUT, d {}..{} nm ({}), cos {}..{} ({}), n {}|{}|{}, {} at {} nm",
+            "{}x{} {} LUT, d {}..{} nm ({}), cos {}..{} ({}), n {}|{}|{}, {} at {} nm, {}",
             self.width,
             self.height,
             self.precision.name(),
@@ -218,7 +223,8 @@ impl fmt::Display for LutSpec {
             self.stack.eta_film,
             self.stack.eta_inner,
             self.illuminant,
-            self.step_nm
+            self.step_nm,
+            self.primaries
         )
     }
 }

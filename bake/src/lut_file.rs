@@ -9,6 +9,7 @@
 use crate::airy::FilmStack;
 use crate::atomic_file::write_atomically;
 use crate::cie::{Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM, OBSERVER};
+use crate::colour::Primaries;
 use crate::lut::{Axis, Lut, LutSpec, Precision, FORMAT_VERSION};
 use exr::prelude::*;
 use std::collections::BTreeMap;
@@ -19,7 +20,10 @@ use std::result::Result;
 /// Name of the header attribute that carries the LUT parameters.
 pub const ATTRIBUTE: &str = "thinfilm";
 const FORMAT_NAME: &str = "thinfilm-lut";
-const QUANTITY: &str = "unpolarised reflectance factor, linear Rec.709 RGB, white = illuminant";
+const QUANTITY: &str =
+    "unpolarised reflectance factor, linear RGB in the primaries below, white = illuminant";
+/// Version 1's quantity: its texels are Rec.709, and it has no `primaries` key.
+const QUANTITY_V1: &str = "unpolarised reflectance factor, linear Rec.709 RGB, white = illuminant";
 const PLACEMENT: &str = "endpoints";
 
 #[derive(Debug, thiserror::Error)]
@@ -73,6 +77,7 @@ fn header_entries(s: &LutSpec) -> Vec<(&'static str, String)> {
         ("wavelength_max_nm", LAMBDA_MAX_NM.to_string()),
         ("wavelength_step_nm", s.step_nm.to_string()),
         ("precision", s.precision.name().into()),
+        ("primaries", s.primaries.name().into()),
     ]
 }
 
@@ -235,13 +240,20 @@ pub fn parse_header(text: &str) -> Result<LutSpec, LutErrorKind> {
     };
     exact("format", FORMAT_NAME)?;
     let version: u32 = parse("version", get("version")?, "a whole number")?;
-    if version != FORMAT_VERSION {
-        return Err(key_error(
-            "version",
-            format!("{version} is not a version this reader knows ({FORMAT_VERSION})"),
-        ));
-    }
-    exact("quantity", QUANTITY)?;
+    let primaries = match version {
+        1 if map.contains_key("primaries") => {
+            return Err(key_error("primaries", "is not a key of format version 1 (Rec.709 only)"))
+        }
+        1 => Primaries::Rec709,
+        FORMAT_VERSION => get("primaries")?.parse::<Primaries>().map_err(|m| key_error("primaries", m))?,
+        _ => {
+            return Err(key_error(
+                "version",
+                format!("{version} is not a version this reader knows (1 or {FORMAT_VERSION})"),
+            ))
+        }
+    };
+    exact("quantity", if version == 1 { QUANTITY_V1 } else { QUANTITY })?;
     exact("sample_placement", PLACEMENT)?;
     exact("observer", OBSERVER)?;
     for (key, want) in [("wavelength_min_nm", LAMBDA_MIN_NM), ("wavelength_max_nm", LAMBDA_MAX_NM)] {
@@ -289,5 +301,6 @@ pub fn parse_header(text: &str) -> Result<LutSpec, LutErrorKind> {
         illuminant: get("illuminant")?.parse::<Illuminant>().map_err(|m| key_error("illuminant", m))?,
         step_nm,
         precision: get("precision")?.parse::<Precision>().map_err(|m| key_error("precision", m))?,
+        primaries,
     })
 }

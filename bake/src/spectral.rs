@@ -1,9 +1,9 @@
 //! Spectral integration of film reflectance against the CIE observer under an illuminant, straight
-//! to linear Rec.709 RGB (MODEL.md, Eq. 10-11).
+//! to linear RGB: Rec.709, or other primaries by `Spectrum::in_primaries` (MODEL.md, Eq. 10-11b).
 
 use crate::airy::{FilmAtAngle, FilmStack};
 use crate::cie::{cmf_xyz, Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
-use crate::colour::{delta_e_2000, rec709_to_xyz, xyz_to_lab, REC709_PRIMARIES_XY};
+use crate::colour::{delta_e_2000, rec709_to_xyz, xyz_to_lab, Primaries, REC709_PRIMARIES_XY};
 use glam::{DMat3, DVec3};
 
 /// Where the spectrum is sampled.
@@ -15,7 +15,7 @@ pub enum WavelengthGrid {
     Count(usize),
 }
 
-/// One wavelength sample: its bin, and its weight in linear Rec.709 RGB.
+/// One wavelength sample: its bin, and its weight in the spectrum's linear RGB.
 #[derive(Clone, Copy, Debug)]
 pub struct SpectralSample {
     pub lambda_nm: f64,
@@ -32,6 +32,8 @@ pub struct Spectrum {
     /// XYZ of a perfect reflector (Y = 1), the white of the RGB space and of CIELAB.
     pub white_xyz: DVec3,
     pub rgb_to_xyz: DMat3,
+    /// The RGB space of the weights (and so of `film_rgb`).
+    pub primaries: Primaries,
 }
 
 impl Spectrum {
@@ -59,7 +61,23 @@ impl Spectrum {
             .zip(&xyz_weights)
             .map(|(&lambda_nm, &w)| SpectralSample { lambda_nm, bin_nm, rgb_weight: xyz_to_rgb * (w * k) })
             .collect();
-        Spectrum { illuminant, grid, samples, white_xyz, rgb_to_xyz }
+        Spectrum { illuminant, grid, samples, white_xyz, rgb_to_xyz, primaries: Primaries::Rec709 }
+    }
+
+    /// The same sum in other primaries: every weight goes through the Rec.709-to-`primaries`
+    /// matrix (Eq. 11b), so a perfect reflector stays (1, 1, 1) and XYZ is unchanged. The same
+    /// primaries return the spectrum as it is, bit for bit.
+    pub fn in_primaries(self, primaries: Primaries) -> Spectrum {
+        if primaries == self.primaries {
+            return self;
+        }
+        let convert = primaries.from_rec709() * self.primaries.from_rec709().inverse();
+        let samples = self
+            .samples
+            .iter()
+            .map(|s| SpectralSample { rgb_weight: convert * s.rgb_weight, ..*s })
+            .collect();
+        Spectrum { samples, rgb_to_xyz: self.rgb_to_xyz * convert.inverse(), primaries, ..self }
     }
 
     /// The CIE reference: 1 nm steps.
@@ -85,7 +103,7 @@ impl Spectrum {
         Spectrum { samples, ..reference }
     }
 
-    /// Linear Rec.709 reflectance factor of the film: the direct spectral sum.
+    /// Linear RGB reflectance factor of the film (in `primaries`): the direct spectral sum.
     pub fn film_rgb(&self, stack: &FilmStack, d_nm: f64, cos_theta_1: f64) -> DVec3 {
         self.film_rgb_at(&stack.at(cos_theta_1), d_nm)
     }
@@ -97,7 +115,7 @@ impl Spectrum {
             .sum()
     }
 
-    /// CIELAB of a linear Rec.709 colour, white = the perfect reflector under this illuminant.
+    /// CIELAB of a linear RGB colour in `primaries`, white = the perfect reflector under this illuminant.
     pub fn lab(&self, rgb: DVec3) -> DVec3 {
         xyz_to_lab(self.rgb_to_xyz * rgb, self.white_xyz)
     }
@@ -139,6 +157,24 @@ mod tests {
         let lambdas: Vec<f64> = spectrum.samples.iter().map(|s| s.lambda_nm).collect();
         for (got, want) in lambdas.iter().zip([611.3, 549.1, 464.3]) {
             assert!((got - want).abs() < 0.2, "{lambdas:?}");
+        }
+    }
+
+    #[test]
+    fn other_primaries_keep_white_and_xyz() {
+        let stack = crate::FilmStack::SOAP_BUBBLE;
+        for illuminant in Illuminant::ALL {
+            let rec709 = Spectrum::reference(illuminant);
+            for p in Primaries::ALL {
+                let other = rec709.clone().in_primaries(p);
+                let white: DVec3 = other.samples.iter().map(|s| s.rgb_weight).sum();
+                assert!((white - DVec3::ONE).abs().max_element() < 1e-12, "{illuminant} {p}: {white}");
+                for (d_nm, cos) in [(0.0, 1.0), (250.0, 0.7), (1200.0, 0.1)] {
+                    let xyz_709 = rec709.rgb_to_xyz * rec709.film_rgb(&stack, d_nm, cos);
+                    let xyz = other.rgb_to_xyz * other.film_rgb(&stack, d_nm, cos);
+                    assert!((xyz - xyz_709).abs().max_element() < 1e-12, "{illuminant} {p} {d_nm} {cos}");
+                }
+            }
         }
     }
 }

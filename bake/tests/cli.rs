@@ -120,3 +120,28 @@ fn eval_offers_every_film_method() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("expected lut, spectral, spectral:N, rgb3, belcour or none"), "{stderr}");
 }
+
+#[test]
+fn eval_in_acescg_is_the_same_colour_back_in_xyz_and_luts_must_match_the_primaries() {
+    use thinfilm_bake::Primaries;
+    let points = "0 1\n250 0.7\n600 0.3\n1500 0.05\n";
+    let rec709 = bake_tool(&["eval"], points);
+    let acescg = bake_tool(&["eval", "--primaries", "acescg"], points);
+    assert!(acescg.status.success(), "{}", String::from_utf8_lossy(&acescg.stderr));
+    let spectrum = Spectrum::reference(Illuminant::D65);
+    let to_xyz_aces = spectrum.clone().in_primaries(Primaries::AcesCg).rgb_to_xyz;
+    for (a, r) in numbers(&acescg).iter().zip(numbers(&rec709)) {
+        let xyz_aces = to_xyz_aces * glam::DVec3::from_slice(a);
+        let xyz_709 = spectrum.rgb_to_xyz * glam::DVec3::from_slice(&r);
+        assert!((xyz_aces - xyz_709).abs().max_element() < 1e-12, "{xyz_aces} against {xyz_709}");
+        assert!(a.iter().all(|&c| c >= 0.0), "{a:?}");
+    }
+    let soap = concat!(env!("CARGO_MANIFEST_DIR"), "/../luts/soap.exr");
+    let out = bake_tool(&["eval", "--lut", soap, "--primaries", "acescg"], points);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("holds rec709 colours, not --primaries acescg"), "{stderr}");
+    let out = bake_tool(&["eval", "--primaries", "p3"], points);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown primaries 'p3'"));
+    let out = bake_tool(&["eval", "--film", "belcour", "--primaries", "acescg"], points);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--film belcour is Rec.709 only"));
+}
