@@ -4,6 +4,7 @@ mod load;
 mod lut_accuracy;
 mod lut_files;
 mod physics;
+mod primaries;
 mod render;
 mod shader_twins;
 mod stress;

@@ -6,10 +6,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use thinfilm_bake::measure::{elapsed_ms, percentile};
+use thinfilm_bake::Primaries;
 use thinfilm_render::env::{EnvSource, Mapping};
 use thinfilm_render::film::FilmMethod;
-use thinfilm_render::frame::Aov;
+use thinfilm_render::frame::{Aov, Output};
 use thinfilm_render::gpu::Gpu;
+use thinfilm_render::metadata::{frame_settings, Inputs};
 use thinfilm_render::prepare::{Prepared, Settings};
 use thinfilm_render::render::{Backend, Renderer};
 use thinfilm_render::scene::Scene;
@@ -37,7 +39,18 @@ struct Args {
     /// How an --env image maps to directions: equirect (lat-long) or angular (light probe).
     #[arg(long, default_value = "equirect")]
     env_mapping: String,
-    /// Output image: .png (exposed, tone-mapped, sRGB) or .exr (linear half float). With
+    /// Primaries of environment files: rec709 (the default: .exr and .hdr maps are read as linear
+    /// Rec.709) or acescg, rec2020. They are converted once, at load, into --primaries.
+    #[arg(long, default_value = "rec709")]
+    env_primaries: Primaries,
+    /// RGB space the light is transported and written in: rec709, rec2020 or acescg. Films are
+    /// coloured in it (a --lut must be baked in it), the EXR names it in `chromaticities`, and PNG
+    /// output is converted from it to sRGB with a gamut mapping. acescg keeps every thin-film
+    /// colour positive, so a beauty EXR holds no negative radiance.
+    #[arg(long, default_value = "rec709")]
+    primaries: Primaries,
+    /// Output image: .png (exposed, gamut-mapped to sRGB, tone-mapped) or .exr (linear half float,
+    /// in --primaries, with the settings in its `thinfilm` header attribute). With
     /// --frames, the frame number is added before the extension.
     #[arg(long, default_value = "bubbles.png")]
     out: PathBuf,
@@ -111,6 +124,8 @@ pub fn run() -> Result<()> {
     let settings = Settings {
         lut: args.lut.clone(),
         lut_cache: lut_cache_dir(),
+        primaries: args.primaries,
+        env_primaries: args.env_primaries,
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };
     let started = Instant::now();
@@ -138,10 +153,39 @@ pub fn run() -> Result<()> {
             &format!("backend={backend} adapter=\"{device}\""),
         );
     }
+    let inputs = inputs_of(&args, &scene);
     match args.frames {
-        None => still(&args, &mut renderer, &prepared, &device),
-        Some(range) => animation(&args, range, &mut renderer, &prepared, &device),
+        None => still(&args, &inputs, &mut renderer, &prepared, &device),
+        Some(range) => animation(&args, &inputs, range, &mut renderer, &prepared, &device),
     }
+}
+
+/// Where the scene and its environment came from, for the EXR header.
+fn inputs_of(args: &Args, scene: &Scene) -> Inputs {
+    let environment = match &scene.environment.source {
+        EnvSource::Sky => "sky".to_string(),
+        EnvSource::Color([r, g, b]) => format!("color:{r},{g},{b}"),
+        EnvSource::File { path, mapping } => {
+            format!("{} ({mapping:?}, {})", path.display(), args.env_primaries).to_lowercase()
+        }
+    };
+    let scene = args.scene.as_ref().map_or_else(|| "builtin".to_string(), |p| p.display().to_string());
+    Inputs { scene, environment }
+}
+
+/// How frame at `time` is written.
+fn write_frame(
+    args: &Args,
+    inputs: &Inputs,
+    prepared: &Prepared,
+    frame: &thinfilm_render::frame::Frame,
+    path: &Path,
+    time: f32,
+) -> Result<()> {
+    let settings = frame_settings(inputs, prepared, time);
+    let output =
+        Output { exposure_ev: args.exposure, aov: args.aov, primaries: args.primaries, settings: &settings };
+    Ok(frame.write(path, &output)?)
 }
 
 /// The scene file or the built-in scene, with `--env` in place of its environment.
@@ -233,9 +277,15 @@ fn bench(
 }
 
 /// One frame at `--time`, written to `--out`.
-fn still(args: &Args, renderer: &mut Renderer, prepared: &Prepared, device: &str) -> Result<()> {
+fn still(
+    args: &Args,
+    inputs: &Inputs,
+    renderer: &mut Renderer,
+    prepared: &Prepared,
+    device: &str,
+) -> Result<()> {
     let frame = renderer.render(prepared, args.time)?;
-    frame.write(&args.out, args.exposure, args.aov)?;
+    write_frame(args, inputs, prepared, &frame, &args.out, args.time)?;
     println!(
         "wrote {} ({}x{}, {}, {})",
         args.out.display(),
@@ -250,6 +300,7 @@ fn still(args: &Args, renderer: &mut Renderer, prepared: &Prepared, device: &str
 /// Frames `start..end` of the sequence at `--fps`, each written to its numbered file.
 fn animation(
     args: &Args,
+    inputs: &Inputs,
     (start, end): (u32, u32),
     renderer: &mut Renderer,
     prepared: &Prepared,
@@ -261,8 +312,9 @@ fn animation(
             .expect("valid template"),
     );
     for i in start..end {
-        let frame = renderer.render(prepared, args.time + i as f32 / args.fps)?;
-        frame.write(&frame_path(&args.out, i), args.exposure, args.aov)?;
+        let time = args.time + i as f32 / args.fps;
+        let frame = renderer.render(prepared, time)?;
+        write_frame(args, inputs, prepared, &frame, &frame_path(&args.out, i), time)?;
         bar.inc(1);
     }
     bar.finish_and_clear();

@@ -1,8 +1,12 @@
-//! A rendered frame and how it leaves the program: PNG (exposed, tone-mapped, sRGB 8-bit) or EXR
-//! (linear, scene-referred half float), always written whole or not at all.
+//! A rendered frame and how it leaves the program: PNG (exposed, gamut-mapped into sRGB,
+//! tone-mapped, 8-bit) or EXR (linear, scene-referred half float, with its chromaticities and the
+//! settings that made it), always written whole or not at all.
 
+use crate::display::{into_rec709_gamut, to_rec709};
+use glam::Vec3;
 use std::path::Path;
 use thinfilm_bake::atomic_file::write_atomically;
+use thinfilm_bake::Primaries;
 
 /// What a pixel holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,24 +98,42 @@ pub fn srgb_encode(linear: f32) -> f32 {
     }
 }
 
+/// How a frame is written, beyond its pixels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Output<'a> {
+    /// Exposure of PNG beauty, in stops.
+    pub exposure_ev: f32,
+    pub aov: Aov,
+    /// The pixels' primaries: the EXR's `chromaticities`, and what the PNG converts from.
+    pub primaries: Primaries,
+    /// The settings that made the frame (`metadata::frame_settings`), for the EXR header.
+    pub settings: &'a str,
+}
+
 impl Frame {
-    /// 8-bit sRGB: beauty is exposed by 2^EV and tone mapped; AOVs are data and only encoded.
-    pub fn to_srgb8(&self, exposure_ev: f32, aov: Aov) -> Vec<u8> {
+    /// 8-bit sRGB: colours (beauty, reflectance) are converted to Rec.709 and gamut-mapped
+    /// (`display`); beauty is then exposed by 2^EV and tone mapped; AOVs are data and only encoded.
+    pub fn to_srgb8(&self, exposure_ev: f32, aov: Aov, primaries: Primaries) -> Vec<u8> {
         let gain = exposure_ev.exp2();
+        let to_display = to_rec709(primaries);
         let encode = |v: f32| {
             let linear = if aov == Aov::Beauty { tone_map(v * gain) } else { v };
             (srgb_encode(linear) * 255.0 + 0.5) as u8
         };
-        self.pixels.iter().flat_map(|p| p.map(encode)).collect()
+        let display = |p: &[f32; 3]| match aov {
+            Aov::Thickness => *p,
+            Aov::Beauty | Aov::Reflectance => into_rec709_gamut(to_display * Vec3::from_array(*p)).to_array(),
+        };
+        self.pixels.iter().flat_map(|p| display(p).map(encode)).collect()
     }
 
     /// Writes the frame as PNG or EXR (by extension), atomically.
-    pub fn write(&self, path: &Path, exposure_ev: f32, aov: Aov) -> Result<(), OutputError> {
+    pub fn write(&self, path: &Path, output: &Output) -> Result<(), OutputError> {
         let encode_error = |message: String| OutputError::Encode { path: path.into(), message };
         let mut bytes = Vec::new();
         match Format::of(path)? {
             Format::Png => {
-                let rgb = self.to_srgb8(exposure_ev, aov);
+                let rgb = self.to_srgb8(output.exposure_ev, output.aov, output.primaries);
                 let image = image::RgbImage::from_raw(self.width, self.height, rgb).expect("frame size");
                 image
                     .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
@@ -124,13 +146,18 @@ impl Frame {
                     let [r, g, b] = self.pixels[p.y() * w + p.x()];
                     (f16::from_f32(r), f16::from_f32(g), f16::from_f32(b))
                 });
-                let layer = Layer::new(
-                    (w, h),
-                    LayerAttributes::named("thinfilm"),
-                    Encoding::SMALL_LOSSLESS,
-                    channels,
-                );
-                Image::from_layer(layer)
+                let mut attributes = LayerAttributes::named("thinfilm");
+                attributes.software_name =
+                    Some(Text::from(concat!("thinfilm-render ", env!("CARGO_PKG_VERSION"))));
+                let settings = Text::new_or_none(output.settings)
+                    .ok_or_else(|| encode_error("settings text is not Latin-1".into()))?;
+                attributes
+                    .other
+                    .insert(Text::from(crate::metadata::ATTRIBUTE), AttributeValue::Text(settings));
+                let layer = Layer::new((w, h), attributes, Encoding::SMALL_LOSSLESS, channels);
+                let mut image = Image::from_layer(layer);
+                image.attributes.chromaticities = Some(chromaticities(output.primaries));
+                image
                     .write()
                     .non_parallel()
                     .to_buffered(std::io::Cursor::new(&mut bytes))
@@ -139,4 +166,11 @@ impl Frame {
         }
         write_atomically(path, &bytes).map_err(|source| OutputError::Io { path: path.into(), source })
     }
+}
+
+/// The EXR `chromaticities` attribute of `primaries`: its red, green, blue and white (x, y).
+pub fn chromaticities(primaries: Primaries) -> exr::meta::attribute::Chromaticities {
+    let xy = |[x, y]: [f64; 2]| exr::math::Vec2(x as f32, y as f32);
+    let [red, green, blue] = primaries.primaries_xy().map(xy);
+    exr::meta::attribute::Chromaticities { red, green, blue, white: xy(primaries.white_xy()) }
 }

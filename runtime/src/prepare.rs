@@ -13,7 +13,7 @@ use crate::tiles::Tiles;
 use std::path::PathBuf;
 use thinfilm_bake::lut::{Lut, LutSpec};
 use thinfilm_bake::lut_file::{self, LutError};
-use thinfilm_bake::{bake, sizing, FilmStack, Illuminant, Spectrum};
+use thinfilm_bake::{bake, sizing, FilmStack, Illuminant, Primaries, Spectrum};
 
 /// The soap-film LUT committed in `luts/`, built into the binary so that no file is needed.
 const BUILTIN_LUT: &[u8] = include_bytes!("../../luts/soap.exr");
@@ -30,6 +30,10 @@ pub struct Settings {
     /// Where LUTs baked for films without one are kept between runs (none: bake every time).
     pub lut_cache: Option<PathBuf>,
     pub skips: Skips,
+    /// The RGB space light is transported in: the LUTs', the spectral weights' and the output's.
+    pub primaries: Primaries,
+    /// The primaries environment files are read in (converted to `primaries` at load).
+    pub env_primaries: Primaries,
 }
 
 /// Work a scene does not need, skipped (all on by default; off only to measure each gain).
@@ -47,9 +51,20 @@ pub struct Skips {
 
 impl Settings {
     /// A render of `width` x `height` at `samples` per pixel with `film`, writing `aov`, from the
-    /// built-in LUTs, with every skip on and no LUT cache.
+    /// built-in LUTs, with every skip on and no LUT cache, in Rec.709.
     pub fn new(width: u32, height: u32, samples: u32, film: FilmMethod, aov: Aov) -> Settings {
-        Settings { width, height, samples, film, aov, lut: None, lut_cache: None, skips: Skips::default() }
+        Settings {
+            width,
+            height,
+            samples,
+            film,
+            aov,
+            lut: None,
+            lut_cache: None,
+            skips: Skips::default(),
+            primaries: Primaries::Rec709,
+            env_primaries: Primaries::Rec709,
+        }
     }
 }
 
@@ -94,6 +109,8 @@ pub struct Prepared {
     pub stacks: Vec<FilmStack>,
     /// The wavelength samples of the spectral and rgb3 methods.
     pub spectrum: Option<Spectrum>,
+    /// The RGB space of the films, the environment and so the frame.
+    pub primaries: Primaries,
 }
 
 impl Prepared {
@@ -108,6 +125,13 @@ impl Prepared {
         }
         if !(1..=MAX_SAMPLES).contains(&settings.samples) {
             return bad(format!("--samples {}: expected 1..={MAX_SAMPLES}", settings.samples));
+        }
+        if settings.film == FilmMethod::Belcour && settings.primaries != Primaries::Rec709 {
+            return bad(format!(
+                "--film belcour with --primaries {}: belcour is Rec.709 only (its shader converts to \
+                 Rec.709); use another film method or --primaries rec709",
+                settings.primaries
+            ));
         }
         if scene.bubbles.len() > MAX_BUBBLES {
             return bad(format!("{} bubbles: at most {MAX_BUBBLES} per scene", scene.bubbles.len()));
@@ -141,8 +165,13 @@ impl Prepared {
             })
             .collect::<Vec<_>>();
         let e = &scene.environment;
-        let mut env =
-            env::load(&e.source, &EnvOptions { rotation_deg: e.rotation_deg, intensity: e.intensity })?;
+        let env_options = EnvOptions {
+            rotation_deg: e.rotation_deg,
+            intensity: e.intensity,
+            file_primaries: settings.env_primaries,
+            working_primaries: settings.primaries,
+        };
+        let mut env = env::load(&e.source, &env_options)?;
         let view = View::new(&scene.camera, settings.width, settings.height);
         let skips = settings.skips;
         // No lookup is finer than a pixel: primary rays spread by one, reflections by more.
@@ -158,7 +187,7 @@ impl Prepared {
             FilmMethod::Lut => film_luts(scene, &stacks, settings)?,
             _ => placeholder(),
         };
-        let spectrum = settings.film.spectrum(Illuminant::D65);
+        let spectrum = settings.film.spectrum(Illuminant::D65).map(|s| s.in_primaries(settings.primaries));
         Ok(Prepared {
             view,
             samples: settings.samples,
@@ -172,6 +201,7 @@ impl Prepared {
             luts,
             stacks,
             spectrum,
+            primaries: settings.primaries,
         })
     }
 
@@ -225,23 +255,40 @@ impl Prepared {
     }
 }
 
-/// One LUT per film stack, all of one spec. Where the given (or built-in) LUT's film is in the
-/// scene and its range covers the scene's films, it is used and the other films are baked to its
-/// layout; otherwise every film is baked over only the thickness range the scene uses, at the
-/// given LUT's sample density (so at its accuracy, in a smaller table).
+/// One LUT per film stack, all of one spec, in the run's primaries. Where the given (or built-in)
+/// LUT's film is in the scene, in the run's primaries, and its range covers the scene's films, it
+/// is used and the other films are baked to its layout; otherwise every film is baked over only the
+/// thickness range the scene uses, at the given LUT's sample density (so at its accuracy, in a
+/// smaller table). A given LUT in other primaries is refused; one that does not fit the scene's
+/// films gets a notice naming both.
 fn film_luts(scene: &Scene, stacks: &[FilmStack], settings: &Settings) -> Result<Vec<Lut>, PrepareError> {
     let on_hand = match &settings.lut {
         Some(path) => lut_file::read_lut(path)?,
         None => lut_file::decode(BUILTIN_LUT).expect("the built-in LUT is checked by its tests"),
     };
+    if let Some(path) = settings.lut.as_ref().filter(|_| on_hand.spec.primaries != settings.primaries) {
+        return Err(PrepareError::Settings(format!(
+            "{}: the LUT is in {} primaries but this run renders in {} (--primaries); bake one with \
+             thinfilm-bake --primaries {}",
+            path.display(),
+            on_hand.spec.primaries,
+            settings.primaries,
+            settings.primaries
+        )));
+    }
     if stacks.is_empty() {
         // No bubbles: the shader still binds one layer.
         return Ok(vec![on_hand]);
     }
     let range = scene.thickness_range();
     let (lo, hi) = on_hand.spec.thickness_nm;
-    let usable = stacks.contains(&on_hand.spec.stack) && lo <= range.0 && range.1 <= hi;
-    let spec = if usable { on_hand.spec } else { sizing::for_range(&on_hand.spec, range) };
+    let fits = stacks.contains(&on_hand.spec.stack) && lo <= range.0 && range.1 <= hi;
+    if let Some(path) = settings.lut.as_ref().filter(|_| !fits) {
+        eprintln!("thinfilm-render: {}", lut_misfit_notice(path, &on_hand.spec, stacks, range));
+    }
+    let usable = fits && on_hand.spec.primaries == settings.primaries;
+    let base = LutSpec { primaries: settings.primaries, ..on_hand.spec };
+    let spec = if usable { base } else { sizing::for_range(&base, range) };
     stacks
         .iter()
         .map(|&stack| {
@@ -253,6 +300,28 @@ fn film_luts(scene: &Scene, stacks: &[FilmStack], settings: &Settings) -> Result
             }
         })
         .collect()
+}
+
+/// The one line that says why a `--lut` is set aside: its film and range, and the scene's.
+pub fn lut_misfit_notice(
+    path: &std::path::Path,
+    lut: &LutSpec,
+    stacks: &[FilmStack],
+    range: (f64, f64),
+) -> String {
+    let stack = |s: &FilmStack| format!("n {}|{}|{}", s.eta_outer, s.eta_film, s.eta_inner);
+    let scene: Vec<String> = stacks.iter().map(stack).collect();
+    format!(
+        "--lut {} is for the film {} over d {}..{} nm, but the scene's films are {} over d {}..{} nm: \
+         baking LUTs for them instead",
+        path.display(),
+        stack(&lut.stack),
+        lut.thickness_nm.0,
+        lut.thickness_nm.1,
+        scene.join(", "),
+        range.0,
+        range.1
+    )
 }
 
 /// A LUT baked for `spec`, from the cache when an earlier run baked it. The file name hashes the

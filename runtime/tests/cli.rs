@@ -110,3 +110,27 @@ fn a_ten_thousand_frame_animation_keeps_memory_flat() {
     // added 4.9 MiB over the last 9,000 frames; without it the growth was 0.3 MiB.
     assert!(end - warm < 4.0, "resident memory {warm} MiB after 1,000 frames, {end} MiB after 10,000");
 }
+
+#[test]
+fn a_lut_for_other_films_gets_a_notice_naming_both_and_primaries_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let oil = concat!(env!("CARGO_MANIFEST_DIR"), "/../luts/oil_on_water.exr");
+    let small = ["--width", "32", "--height", "18", "--samples", "1", "--backend", "cpu"];
+    let out = render(dir.path(), &[&small[..], &["--lut", oil, "--out", "a.exr"]].concat(), &[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let notice: Vec<String> =
+        text(&out.stderr).lines().filter(|l| l.contains("--lut")).map(str::to_string).collect();
+    assert_eq!(notice.len(), 1, "{}", text(&out.stderr));
+    assert!(notice[0].contains("is for the film n 1|1.5|1.33 over d 0..2000 nm"), "{}", notice[0]);
+    assert!(notice[0].contains("the scene's films are n 1|1.33|1"), "{}", notice[0]);
+    let out = render(
+        dir.path(),
+        &[&small[..], &["--lut", oil, "--primaries", "acescg", "--out", "b.exr"]].concat(),
+        &[],
+    );
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("the LUT is in rec709 primaries but this run renders in acescg"));
+    assert!(!dir.path().join("b.exr").exists());
+    let out = render(dir.path(), &[&small[..], &["--primaries", "p3"]].concat(), &[]);
+    assert!(text(&out.stderr).contains("unknown primaries 'p3'"), "{}", text(&out.stderr));
+}

@@ -11,9 +11,10 @@
 //!
 //! One job a file: `source` (what the scene or `--env` names), `decode` (reading and checking
 //! files), `angular` (light probes resampled to lat-long), `sky` (the procedural sky), `pyramid`
-//! (the half-float mip pyramid) and `sample` (lookups exactly as the GPU's sampler makes them).
+//! (the half-float mip pyramid), `convert` (into the working primaries) and `sample` (lookups exactly as the GPU's sampler makes them).
 
 mod angular;
+mod convert;
 mod decode;
 mod pyramid;
 mod sample;
@@ -25,6 +26,7 @@ pub use sky::SKY_SUN_DIRECTION;
 pub use source::{EnvOptions, EnvSource, Mapping};
 
 use angular::angular_to_equirect;
+use convert::{into_primaries, source_primaries};
 use decode::read_file;
 use glam::Vec2;
 use sky::sky_level;
@@ -127,6 +129,7 @@ pub fn load(source: &EnvSource, options: &EnvOptions) -> Result<EnvMap, EnvError
             }
         }
     };
+    let base = into_primaries(base, source_primaries(source, options), options.working_primaries);
     Ok(EnvMap::from_base_level(base, options))
 }
 

@@ -3,6 +3,7 @@
 use super::EnvError;
 use std::path::PathBuf;
 use std::str::FromStr;
+use thinfilm_bake::Primaries;
 
 /// How the file's pixels map to directions; light probes come in both layouts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,11 +62,20 @@ pub struct EnvOptions {
     pub rotation_deg: f32,
     /// Multiplies all radiance, to match an HDR file's arbitrary units to the scene.
     pub intensity: f32,
+    /// The primaries of environment files (Rec.709 unless told otherwise).
+    pub file_primaries: Primaries,
+    /// The primaries the renderer works in, into which the radiance is converted once.
+    pub working_primaries: Primaries,
 }
 
 impl Default for EnvOptions {
     fn default() -> Self {
-        EnvOptions { rotation_deg: 0.0, intensity: 1.0 }
+        EnvOptions {
+            rotation_deg: 0.0,
+            intensity: 1.0,
+            file_primaries: Primaries::Rec709,
+            working_primaries: Primaries::Rec709,
+        }
     }
 }
 

@@ -78,7 +78,7 @@ fn uv_to_dir_inverts_dir_to_uv() {
 fn uniform_colour_samples_exactly_everywhere() {
     // Components representable in half, so the only rounding left would be a bug.
     let color = [0.25, 1.5, 3.0];
-    let options = EnvOptions { rotation_deg: 33.0, intensity: 2.0 };
+    let options = EnvOptions { rotation_deg: 33.0, intensity: 2.0, ..EnvOptions::default() };
     let map = load(&EnvSource::Color(color), &options).unwrap();
     let expected = Vec3::from(color) * 2.0;
     for dir in [Vec3::X, Vec3::NEG_Y, Vec3::new(0.3, 0.5, -0.8).normalize(), Vec3::Z] {
@@ -171,7 +171,7 @@ fn a_sun_brighter_than_half_allows_is_rescaled_without_overflow() {
 #[test]
 fn rotating_90_degrees_moves_the_centre_column_to_plus_x() {
     let feature = |x: usize, _| if x == 8 { [10.0; 3] } else { [0.0; 3] };
-    let options = EnvOptions { rotation_deg: 90.0, intensity: 1.0 };
+    let options = EnvOptions { rotation_deg: 90.0, intensity: 1.0, ..EnvOptions::default() };
     let still = EnvMap::from_base_level(level(16, 8, feature), &EnvOptions::default());
     let rotated = EnvMap::from_base_level(level(16, 8, feature), &options);
     // Texel column 8 is centred half a texel right of -Z; look there and at its image.
@@ -206,9 +206,11 @@ fn city_map_loads_with_the_readme_mean_and_max() {
     assert_eq!(map.levels.len(), 10);
     assert_close(mean_radiance(&map), Vec3::new(0.682, 0.672, 0.788), 0.01);
     assert!((max_radiance(&map) - 11.05).abs() < 0.05, "{}", max_radiance(&map));
-    let brighter =
-        load(&file(Path::new(CITY), Mapping::Equirect), &EnvOptions { rotation_deg: 0.0, intensity: 3.0 })
-            .unwrap();
+    let brighter = load(
+        &file(Path::new(CITY), Mapping::Equirect),
+        &EnvOptions { rotation_deg: 0.0, intensity: 3.0, ..EnvOptions::default() },
+    )
+    .unwrap();
     assert_close(mean_radiance(&brighter), 3.0 * mean_radiance(&map), 1e-6);
 }
 
@@ -327,7 +329,7 @@ fn bad_colours_options_and_mappings_are_refused() {
     }
     let error = load_error(&EnvSource::Color([0.0, f32::NAN, 0.0]));
     assert!(error.contains("finite"), "{error}");
-    let options = EnvOptions { rotation_deg: 0.0, intensity: -1.0 };
+    let options = EnvOptions { rotation_deg: 0.0, intensity: -1.0, ..EnvOptions::default() };
     let error = load(&EnvSource::Sky, &options).unwrap_err().to_string();
     assert!(error.contains("intensity"), "{error}");
     assert!("mirrorball".parse::<Mapping>().unwrap_err().to_string().contains("mirrorball"));
@@ -395,4 +397,20 @@ fn angular_probe_converts_to_equirect_with_right_as_plus_x_and_top_as_plus_y() {
         message.contains("oblong.exr") && message.contains("square") && message.contains("8x4"),
         "{message}"
     );
+}
+
+#[test]
+fn maps_are_converted_once_into_the_working_primaries() {
+    let rec709 = load(&file(Path::new(FOREST), Mapping::Equirect), &EnvOptions::default()).unwrap();
+    let options = EnvOptions { working_primaries: thinfilm_bake::Primaries::AcesCg, ..EnvOptions::default() };
+    let acescg = load(&file(Path::new(FOREST), Mapping::Equirect), &options).unwrap();
+    let convert = thinfilm_bake::Primaries::AcesCg.from_rec709().as_mat3();
+    // The mean is linear in the texels, so it converts by the same matrix (up to half rounding).
+    assert_close(mean_radiance(&acescg), convert * mean_radiance(&rec709), 2e-3);
+    assert_ne!(mean_radiance(&acescg), mean_radiance(&rec709));
+    assert!(acescg.levels.iter().flat_map(|l| &l.texels).flatten().all(|&c| c >= 0.0));
+    // A uniform Rec.709 colour is Rec.709 whatever the maps are said to be in.
+    let grey_file = EnvOptions { file_primaries: thinfilm_bake::Primaries::AcesCg, ..EnvOptions::default() };
+    let grey = load(&EnvSource::Color([0.5, 0.25, 0.125]), &grey_file).unwrap();
+    assert_eq!(grey.levels[0].texels[0][..3], [0.5, 0.25, 0.125]);
 }
