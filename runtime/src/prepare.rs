@@ -303,7 +303,7 @@ fn film_luts(scene: &Scene, stacks: &[FilmStack], settings: &Settings) -> Result
 }
 
 /// The one line that says why a `--lut` is set aside: its film and range, and the scene's.
-pub fn lut_misfit_notice(
+fn lut_misfit_notice(
     path: &std::path::Path,
     lut: &LutSpec,
     stacks: &[FilmStack],
