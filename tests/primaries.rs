@@ -99,3 +99,31 @@ fn a_lut_in_other_primaries_is_refused_naming_both() {
         "{error}"
     );
 }
+
+#[test]
+fn soap_film_colours_are_never_negative_in_acescg_and_rec2020() {
+    use thinfilm_bake::{FilmStack, Illuminant, Spectrum};
+    // d = 0, 4, ..., 2000 nm by cos = 0, 0.01, ..., 1: the direct 1 nm sum.
+    let grid: Vec<(f64, f64)> =
+        (0..=500).flat_map(|i| (0..=100).map(move |j| (4.0 * i as f64, j as f64 / 100.0))).collect();
+    let rec709 = Spectrum::reference(Illuminant::D65);
+    for primaries in Primaries::ALL {
+        let spectrum = rec709.clone().in_primaries(primaries);
+        let colours: Vec<[f64; 3]> =
+            grid.iter().map(|&(d, c)| spectrum.film_rgb(&FilmStack::SOAP_BUBBLE, d, c).to_array()).collect();
+        let negative = colours.iter().filter(|rgb| rgb.iter().any(|&v| v < 0.0)).count();
+        let above_one = grid.iter().zip(&colours).filter(|(_, rgb)| rgb.iter().any(|&v| v > 1.0));
+        let steepest = above_one.clone().map(|((_, c), _)| *c).fold(0.0, f64::max);
+        let brightest = colours.iter().flatten().copied().fold(0.0, f64::max);
+        println!(
+            "{primaries}: {negative} of {} colours with a negative channel; {} with a channel above 1 \
+             (cos up to {steepest}, at most {brightest:.4})",
+            grid.len(),
+            above_one.count()
+        );
+        match primaries {
+            Primaries::Rec709 => assert!(negative > 0, "Rec.709 must be the case that fails"),
+            _ => assert_eq!(negative, 0, "{primaries}"),
+        }
+    }
+}

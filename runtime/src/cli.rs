@@ -45,8 +45,8 @@ struct Args {
     env_primaries: Primaries,
     /// RGB space the light is transported and written in: rec709, rec2020 or acescg. Films are
     /// coloured in it (a --lut must be baked in it), the EXR names it in `chromaticities`, and PNG
-    /// output is converted from it to sRGB with a gamut mapping. acescg keeps every thin-film
-    /// colour positive, so a beauty EXR holds no negative radiance.
+    /// output is converted from it to sRGB with a gamut mapping. In acescg no soap-film colour has
+    /// a negative channel, so beauty EXRs hold no negative radiance (README, "Primaries and outputs").
     #[arg(long, default_value = "rec709")]
     primaries: Primaries,
     /// Output image: .png (exposed, gamut-mapped to sRGB, tone-mapped) or .exr (linear half float,
