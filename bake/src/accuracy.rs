@@ -1,7 +1,11 @@
 //! How far a LUT, read as the renderer reads it, is from the direct 1 nm spectral sum, in CIEDE2000.
+//! The reference colours come from the spectrum's transform where a film's harmonics allow, which
+//! is the direct sum to within its own bound (MODEL.md, Eq. 22), at a fraction of the cost.
 
 use crate::lut::{Lut, LutSpec};
+use crate::measure::percentile;
 use crate::spectral::Spectrum;
+use crate::transform::SpectralTransform;
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
@@ -33,12 +37,12 @@ impl ErrorStats {
             return ErrorStats::default();
         }
         errors.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let n = errors.len();
-        let (max, worst) = errors[n - 1];
+        let (max, worst) = errors[errors.len() - 1];
+        let values: Vec<f64> = errors.iter().map(|e| e.0).collect();
         ErrorStats {
-            count: n,
-            mean: errors.iter().map(|e| e.0).sum::<f64>() / n as f64,
-            p99: errors[((n as f64 * 0.99).ceil() as usize).clamp(1, n) - 1].0,
+            count: values.len(),
+            mean: values.iter().sum::<f64>() / values.len() as f64,
+            p99: percentile(&values, 0.99),
             max,
             worst: Some((worst.d_nm, worst.cos_theta)),
         }
@@ -101,10 +105,12 @@ pub fn test_points(spec: &LutSpec, n_random: usize, seed: u64) -> Vec<Point> {
 /// sum taken in the LUT's primaries.
 pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
     let reference = &reference.clone().in_primaries(lut.spec.primaries);
+    let transform = SpectralTransform::for_lut(&lut.spec, reference);
     let errors: Vec<(f64, Point)> = points
         .par_iter()
         .map(|&p| {
-            let want = reference.film_rgb(&lut.spec.stack, p.d_nm as f64, p.cos_theta as f64);
+            let film = lut.spec.stack.at(p.cos_theta as f64);
+            let want = transform.film_rgb_or_sum(reference, &film, p.d_nm as f64);
             let got = DVec3::from_array(lut.sample(p.d_nm, p.cos_theta).map(f64::from));
             (reference.delta_e(got, want), p)
         })
@@ -112,4 +118,33 @@ pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
     let (grazing, main): (Vec<_>, Vec<_>) =
         errors.into_iter().partition(|(_, p)| (p.cos_theta as f64) < GRAZING_COS);
     Accuracy { main: ErrorStats::of(main), grazing: ErrorStats::of(grazing) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Illuminant;
+
+    /// The report's reference colours against the direct sum itself, as dE2000 at each point.
+    #[test]
+    fn the_reference_colours_are_the_direct_sum() {
+        let spec = LutSpec::soap_default();
+        let reference = Spectrum::reference(Illuminant::D65);
+        let transform = SpectralTransform::for_lut(&spec, &reference);
+        let points = test_points(&spec, 3000, 5);
+        let worst = points
+            .par_iter()
+            .map(|p| {
+                let film = spec.stack.at(p.cos_theta as f64);
+                let fast = transform.film_rgb_or_sum(&reference, &film, p.d_nm as f64);
+                let direct = reference.film_rgb_at(&film, p.d_nm as f64);
+                reference.delta_e(fast, direct)
+            })
+            .reduce(|| 0.0, f64::max);
+        eprintln!(
+            "report reference against the direct sum: worst dE2000 {worst:.1e} over {} points",
+            points.len()
+        );
+        assert!(worst < 1e-4, "{worst}");
+    }
 }

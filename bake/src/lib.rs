@@ -14,8 +14,10 @@ pub mod lut;
 pub mod lut_file;
 pub mod measure;
 pub mod method;
+pub mod progress;
 pub mod sizing;
 pub mod spectral;
+pub mod transform;
 
 pub use airy::{FilmAtAngle, FilmStack, Polarised};
 pub use cie::Illuminant;

@@ -2,6 +2,7 @@
 //! the baked LUT (or the direct spectral sum) and a prefiltered HDR environment, on the GPU through
 //! wgpu or on the CPU as the reference. `MODEL.md` beside this crate describes how a frame is made.
 
+pub mod adapter;
 pub mod bvh;
 pub mod camera;
 pub mod compute;
@@ -17,5 +18,6 @@ pub mod noise;
 pub mod prepare;
 pub mod render;
 pub mod scene;
+pub mod self_check;
 pub mod tiles;
 pub mod trace;

@@ -9,7 +9,7 @@ use thinfilm_bake::Primaries;
 pub(super) fn source_primaries(source: &EnvSource, options: &EnvOptions) -> Primaries {
     match source {
         EnvSource::File { .. } => options.file_primaries,
-        EnvSource::Sky | EnvSource::Color(_) => Primaries::Rec709,
+        EnvSource::City | EnvSource::Sky | EnvSource::Color(_) => Primaries::Rec709,
     }
 }
 

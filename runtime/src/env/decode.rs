@@ -20,20 +20,45 @@ pub(super) fn read_file(path: &Path) -> Result<EnvLevel, EnvError> {
     if metadata.len() == 0 {
         return Err(EnvError::Empty { path: path.to_owned() });
     }
-    let mut image = if extension == "exr" { read_exr(path)? } else { read_hdr(path)? };
+    let image = if extension == "exr" {
+        let bytes = std::fs::read(path).map_err(|source| EnvError::Io { path: path.to_owned(), source })?;
+        decode_exr(path, &bytes)?
+    } else {
+        read_hdr(path)?
+    };
+    validated(path, image)
+}
+
+/// The built-in city map, and the name its errors would carry.
+const CITY_EXR: &[u8] = include_bytes!("../../data/envmaps/city_512x256_half.exr");
+const CITY_NAME: &str = "runtime/data/envmaps/city_512x256_half.exr (built in)";
+
+/// The built-in city map's texels, decoded once a process: the start-up self-check and the render
+/// both read it.
+pub(super) fn city_level() -> EnvLevel {
+    static DECODED: std::sync::OnceLock<EnvLevel> = std::sync::OnceLock::new();
+    let decode = || validated(Path::new(CITY_NAME), decode_exr(Path::new(CITY_NAME), CITY_EXR)?);
+    DECODED.get_or_init(|| decode().expect("the built-in map is checked by its tests")).clone()
+}
+
+/// A decoded image whose size and radiance are checked, as every source's base level is.
+fn validated(path: &Path, mut image: EnvLevel) -> Result<EnvLevel, EnvError> {
     check_size(path, image.width, image.height)?;
     sanitize_radiance(path, &mut image)?;
     Ok(image)
 }
 
-fn read_exr(path: &Path) -> Result<EnvLevel, EnvError> {
+/// The first RGB layer of an OpenEXR file's `bytes`; `path` names the file in errors.
+fn decode_exr(path: &Path, bytes: &[u8]) -> Result<EnvLevel, EnvError> {
+    use exr::prelude::{ReadChannels as _, ReadLayers as _};
     let decode_error = |error: exr::error::Error| EnvError::Decode {
         path: path.to_owned(),
         format: "OpenEXR",
         message: error.to_string(),
     };
     // The size comes from the header first so that an absurd one is refused before allocating.
-    let metadata = exr::meta::MetaData::read_from_file(path, false).map_err(decode_error)?;
+    let metadata =
+        exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(decode_error)?;
     let rgb_layer = metadata.headers.iter().find(|header| {
         ["R", "G", "B"].iter().all(|name| header.channels.list.iter().any(|channel| channel.name.eq(name)))
     });
@@ -46,20 +71,25 @@ fn read_exr(path: &Path) -> Result<EnvLevel, EnvError> {
         return Err(EnvError::NoColour { path: path.to_owned(), found: names.join(", ") });
     };
     check_size(path, header.layer_size.width(), header.layer_size.height())?;
-    let image = exr::prelude::read_first_rgba_layer_from_file(
-        path,
-        |resolution, _| EnvLevel {
-            width: resolution.width(),
-            height: resolution.height(),
-            texels: vec![[0.0, 0.0, 0.0, 1.0]; resolution.area()],
-        },
-        // Alpha means nothing for an environment, so it is ignored rather than validated.
-        |level: &mut EnvLevel, position, (r, g, b, _alpha): (f32, f32, f32, f32)| {
-            let index = position.y() * level.width + position.x();
-            level.texels[index] = [r, g, b, 1.0];
-        },
-    )
-    .map_err(decode_error)?;
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |resolution, _| EnvLevel {
+                width: resolution.width(),
+                height: resolution.height(),
+                texels: vec![[0.0, 0.0, 0.0, 1.0]; resolution.area()],
+            },
+            // Alpha means nothing for an environment, so it is ignored rather than validated.
+            |level: &mut EnvLevel, position, (r, g, b, _alpha): (f32, f32, f32, f32)| {
+                let index = position.y() * level.width + position.x();
+                level.texels[index] = [r, g, b, 1.0];
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(decode_error)?;
     Ok(image.layer_data.channel_data.pixels)
 }
 

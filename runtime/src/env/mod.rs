@@ -27,7 +27,7 @@ pub use source::{EnvOptions, EnvSource, Mapping};
 
 use angular::angular_to_equirect;
 use convert::{into_primaries, source_primaries};
-use decode::read_file;
+use decode::{city_level, read_file};
 use glam::Vec2;
 use sky::sky_level;
 use source::{validate_color, validate_options};
@@ -113,6 +113,7 @@ pub enum EnvError {
 pub fn load(source: &EnvSource, options: &EnvOptions) -> Result<EnvMap, EnvError> {
     validate_options(options)?;
     let base = match source {
+        EnvSource::City => city_level(),
         EnvSource::Sky => sky_level(),
         EnvSource::Color(color) => {
             let color = validate_color(*color).map_err(|reason| EnvError::BadSpec {

@@ -1,4 +1,4 @@
-//! The built-in procedural sky.
+//! The procedural sky.
 
 use super::sample::uv_to_dir;
 use super::EnvLevel;
@@ -6,14 +6,14 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use std::f32::consts::PI;
 
-/// The built-in sky's sun: 35 degrees up, 30 degrees to the right (+X) of the default view (-Z),
+/// The procedural sky's sun: 35 degrees up, 30 degrees to the right (+X) of the default view (-Z),
 /// so it lights the bubble from above and to the side and is visible in its reflection.
 pub const SKY_SUN_DIRECTION: Vec3 = Vec3::new(0.409_576_02, 0.573_576_4, -0.709_406_5);
 
 const SKY_WIDTH: usize = 1024;
 const SKY_HEIGHT: usize = 512;
 
-/// The built-in sky, so that renders without a file still have a horizon, a gradient and a sun to
+/// The procedural sky, so that renders without a file still have a horizon, a gradient and a sun to
 /// reflect.
 pub(super) fn sky_level() -> EnvLevel {
     let mut texels = vec![[0.0_f32; 4]; SKY_WIDTH * SKY_HEIGHT];

@@ -335,9 +335,21 @@ fn bad_colours_options_and_mappings_are_refused() {
     assert!("mirrorball".parse::<Mapping>().unwrap_err().to_string().contains("mirrorball"));
 }
 
+/// The built-in map decodes from the binary to the file's texels, as the file itself does.
+#[test]
+fn the_built_in_city_map_is_the_file_in_the_repository() {
+    let options = EnvOptions::default();
+    let built_in = load(&EnvSource::City, &options).unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/envmaps/city_512x256_half.exr");
+    let from_file = load(&file(&path, Mapping::Equirect), &options).unwrap();
+    assert_eq!((built_in.levels[0].width, built_in.levels[0].height), (512, 256));
+    assert_eq!(built_in.levels, from_file.levels);
+}
+
 #[test]
 fn sources_and_mappings_parse() {
     assert_eq!("sky".parse::<EnvSource>().unwrap(), EnvSource::Sky);
+    assert_eq!("city".parse::<EnvSource>().unwrap(), EnvSource::City);
     assert_eq!("color:0.5, 1,2e1".parse::<EnvSource>().unwrap(), EnvSource::Color([0.5, 1.0, 20.0]));
     assert_eq!(
         "maps/Studio.EXR".parse::<EnvSource>().unwrap(),
