@@ -1,6 +1,6 @@
 //! Environment radiance into the run's working primaries, once, at load: maps are read as linear
-//! Rec.709 (or the primaries `EnvOptions::file_primaries` names), the sky and uniform colours are
-//! Rec.709, and the renderer transports light in `EnvOptions::working_primaries`.
+//! Rec.709 (or the primaries `EnvOptions::file_primaries` names), the built-in city map, the sky
+//! and uniform colours are Rec.709, and the renderer transports light in `EnvOptions::working_primaries`.
 
 use super::{EnvLevel, EnvOptions, EnvSource};
 use thinfilm_bake::Primaries;
