@@ -48,7 +48,7 @@ impl Sky {
             .collect();
         EnvMap::from_base_level(
             EnvLevel { width, height, texels },
-            &EnvOptions { rotation_deg, intensity: 1.0 },
+            &EnvOptions { rotation_deg, ..EnvOptions::default() },
         )
     }
 }
