@@ -3,7 +3,7 @@
 
 use glam::{DMat3, DVec3, Vec3};
 use num_complex::Complex64;
-use thinfilm_bake::FilmStack;
+use thinfilm_bake::{FilmStack, Primaries};
 use thinfilm_render::env::EnvSource;
 use thinfilm_render::film::FilmMethod;
 use thinfilm_render::frame::Aov;
@@ -12,7 +12,7 @@ use thinfilm_render::gpu::GpuRenderer;
 use thinfilm_render::ground_truth::{GroundTruth, Radiance};
 use thinfilm_render::image_error::{first_crossing_cos, image_error, ImageError};
 use thinfilm_render::image_scenes::{image_scenes, uniform_bubble};
-use thinfilm_render::prepare::Prepared;
+use thinfilm_render::prepare::{Prepared, Settings};
 use thinfilm_render::render::render_cpu;
 use thinfilm_render::scene::Scene;
 use thinfilm_tests::{gpu, settings};
@@ -209,7 +209,7 @@ fn truths() -> &'static [(Frame, Vec<Option<f32>>)] {
 fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
     for (scene, (reference, classes)) in image_scenes().iter().zip(truths()) {
         let (coarse, _) = render(scene, FilmMethod::Spectral(Some(81)), false, SIZE);
-        let e = image_error(&coarse, reference, classes, 1.0);
+        let e = image_error(&coarse, reference, classes, 1.0, Primaries::Rec709);
         eprintln!("{}", row(scene.name, &e));
         assert!(e.interior.pixels + e.rim.pixels > 200, "{}: the bubble covers the view", scene.name);
         assert!(e.interior.p99 <= 0.1 && e.rim.p99 <= 0.1, "{}: {e:?}", scene.name);
@@ -223,16 +223,19 @@ fn the_lut_path_against_the_truth() {
         let started = std::time::Instant::now();
         let (cpu, _) = render(scene, FilmMethod::Lut, false, SIZE);
         let (gpu, _) = render(scene, FilmMethod::Lut, true, SIZE);
-        let zero = image_error(truth, truth, classes, 1.0);
+        let zero = image_error(truth, truth, classes, 1.0, Primaries::Rec709);
         assert_eq!((zero.interior.max, zero.rim.max, zero.luminance_bias), (0.0, 0.0, 0.0));
         for (path, frame) in [("lut, CPU", &cpu), ("lut, GPU", &gpu)] {
             eprintln!(
                 "{}",
-                row(&format!("{} | {path}", scene.name), &image_error(frame, truth, classes, 1.0))
+                row(
+                    &format!("{} | {path}", scene.name),
+                    &image_error(frame, truth, classes, 1.0, Primaries::Rec709)
+                )
             );
         }
         // Both real-time twins share one transport model: they differ only by f32 rounding.
-        let twins = image_error(&gpu, &cpu, classes, 1.0);
+        let twins = image_error(&gpu, &cpu, classes, 1.0, Primaries::Rec709);
         eprintln!("{}", row(&format!("{} | GPU against CPU", scene.name), &twins));
         eprintln!("({:.1} s)", started.elapsed().as_secs_f64());
         assert!(twins.interior.p99 <= 0.1 && twins.rim.p99 <= 0.1, "{}: {twins:?}", scene.name);
@@ -269,7 +272,7 @@ fn where_the_lut_path_error_comes_from() {
             ("real-time transport, exact film", &realtime_exact_film),
             ("real-time transport, LUT", &lut),
         ] {
-            let e = image_error(frame, &reference, &classes, 1.0);
+            let e = image_error(frame, &reference, &classes, 1.0, Primaries::Rec709);
             eprintln!("{}", row(&format!("{} | {what}", scene.name), &e));
             errors.push(e);
         }
@@ -339,5 +342,46 @@ fn two_reflections_at_brewster_angle_follow_malus_law() {
         );
         assert!((got - want).abs().max_element() < 1e-6 * want_unpolarised.max_element(), "psi {psi_deg}");
         assert!((unpolarised - want_unpolarised).abs().max_element() < 1e-6 * want_unpolarised.max_element());
+    }
+}
+
+/// Does transport in a wider basis change the error of the RGB products along paths through
+/// several films (every bubble pixel's path crosses at least two)? The LUT path against the truth
+/// with every colour (LUT, environment, truth, and the CIELAB comparison) in each working space.
+/// The truth here sums 81 bins, within p99 0.046 of the 1 nm truth in Rec.709 (the test above),
+/// so that the three spaces fit in the suite's time.
+#[test]
+fn the_lut_path_against_the_truth_in_each_primaries() {
+    eprintln!(
+        "| scene | primaries | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |"
+    );
+    for scene in image_scenes() {
+        let mut interior_p99 = Vec::new();
+        for primaries in Primaries::ALL {
+            let render = |film| {
+                let s = Settings { primaries, ..settings(SIZE.0, SIZE.1, 1, film, Aov::Beauty) };
+                let prepared = scene.prepare(&s).unwrap();
+                (render_cpu(&prepared, 0.0), first_crossing_cos(&prepared))
+            };
+            let (truth, classes) = render(FilmMethod::Spectral(Some(81)));
+            let (lut, _) = render(FilmMethod::Lut);
+            let e = image_error(&lut, &truth, &classes, 1.0, primaries);
+            eprintln!("{}", row(&format!("{} | {}", scene.name, primaries.name()), &e));
+            assert!(e.interior.pixels + e.rim.pixels > 200, "{}: the bubble covers the view", scene.name);
+            interior_p99.push(e.interior.p99);
+        }
+        // The basis changes only the RGB products' part of the error; the transport's other
+        // shortcuts (unpolarised crossings, one bounce per reflected ray) are the same in every
+        // space and dominate (`where_the_lut_path_error_comes_from`). Measured: the wider spaces'
+        // interior p99 is 0.95x-1.08x Rec.709's; a factor 2 would mean the basis itself broke.
+        for (p, e) in Primaries::ALL.iter().zip(&interior_p99) {
+            assert!(
+                *e <= 2.0 * interior_p99[0],
+                "{}: {}: interior p99 {e:.3} against Rec.709's {:.3}",
+                scene.name,
+                p.name(),
+                interior_p99[0]
+            );
+        }
     }
 }

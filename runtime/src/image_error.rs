@@ -6,7 +6,8 @@
 use crate::frame::Frame;
 use crate::prepare::Prepared;
 use glam::{DVec3, Vec3};
-use thinfilm_bake::{Illuminant, Spectrum};
+use thinfilm_bake::measure::percentile;
+use thinfilm_bake::{Illuminant, Primaries, Spectrum};
 
 /// Where the interior ends and the rim begins, in cos(theta) of the first crossing.
 pub const RIM_COS: f32 = 0.3;
@@ -30,8 +31,8 @@ impl RegionError {
         RegionError {
             pixels: n,
             mean: delta_e.iter().sum::<f64>() / n as f64,
-            p99: delta_e[((0.99 * n as f64).ceil() as usize).clamp(1, n) - 1],
-            max: delta_e[n - 1],
+            p99: percentile(&delta_e, 0.99),
+            max: percentile(&delta_e, 1.0),
         }
     }
 }
@@ -62,13 +63,19 @@ pub fn first_crossing_cos(prepared: &Prepared) -> Vec<Option<f32>> {
         .collect()
 }
 
-/// `frame` against `truth` (same size), over the pixels `first_cos` marks as bubble pixels.
-/// Colours are compared in CIELAB with the D65 white at radiance `white` (RGB (white, white,
-/// white) is L* = 100), as the film's error is (bake/MODEL.md, Eq. 12, 13).
-pub fn image_error(frame: &Frame, truth: &Frame, first_cos: &[Option<f32>], white: f64) -> ImageError {
+/// `frame` against `truth` (same size, both in `primaries`), over the pixels `first_cos` marks as
+/// bubble pixels. Colours are compared in CIELAB with the D65 white at radiance `white` (RGB
+/// (white, white, white) is L* = 100), as the film's error is (bake/MODEL.md, Eq. 12, 13).
+pub fn image_error(
+    frame: &Frame,
+    truth: &Frame,
+    first_cos: &[Option<f32>],
+    white: f64,
+    primaries: Primaries,
+) -> ImageError {
     assert_eq!((frame.width, frame.height), (truth.width, truth.height), "frames of one size");
     assert_eq!(first_cos.len(), truth.pixels.len(), "one class per pixel");
-    let spectrum = Spectrum::reference(Illuminant::D65);
+    let spectrum = Spectrum::reference(Illuminant::D65).in_primaries(primaries);
     let luminance = |rgb: DVec3| (spectrum.rgb_to_xyz * rgb).y;
     let (mut interior, mut rim) = (Vec::new(), Vec::new());
     let (mut y_frame, mut y_truth) = (0.0, 0.0);
@@ -106,10 +113,10 @@ mod tests {
     fn pixels_split_at_the_rim_and_luminance_bias_is_relative() {
         let frame = |v: f32| Frame { width: 3, height: 1, pixels: vec![[v; 3], [v; 3], [9.0; 3]] };
         let classes = [Some(0.9), Some(0.1), None];
-        let e = image_error(&frame(0.55), &frame(0.5), &classes, 1.0);
+        let e = image_error(&frame(0.55), &frame(0.5), &classes, 1.0, Primaries::Rec709);
         assert_eq!((e.interior.pixels, e.rim.pixels), (1, 1));
         assert!((e.luminance_bias - 0.1).abs() < 1e-6, "{e:?}");
         assert!(e.interior.max > 1.0 && e.interior.max == e.rim.max);
-        assert_eq!(image_error(&frame(0.5), &frame(0.5), &classes, 1.0).interior.max, 0.0);
+        assert_eq!(image_error(&frame(0.5), &frame(0.5), &classes, 1.0, Primaries::Rec709).interior.max, 0.0);
     }
 }

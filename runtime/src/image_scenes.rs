@@ -2,10 +2,11 @@
 //! and 800 nm) before smooth, low-frequency environments built in code, seen from outside one
 //! bubble, from inside a large one, and across two overlapping ones.
 
-use crate::env::{uv_to_dir, EnvLevel, EnvMap, EnvOptions, EnvSource};
+use crate::env::{into_primaries, uv_to_dir, EnvLevel, EnvMap, EnvOptions, EnvSource};
 use crate::prepare::{PrepareError, Prepared, Settings};
 use crate::scene::{Bubble, Camera, Environment, Scene};
 use glam::{Vec2, Vec3};
+use thinfilm_bake::Primaries;
 
 /// A smooth environment, as a function of direction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,8 +35,9 @@ impl Sky {
         }
     }
 
-    /// The equirect map (512x256: smooth, so finer maps change nothing the error shows).
-    pub fn map(self, rotation_deg: f32) -> EnvMap {
+    /// The equirect map (512x256: smooth, so finer maps change nothing the error shows), its
+    /// Rec.709 radiance expressed in `primaries` as the renderer converts a map file.
+    pub fn map(self, rotation_deg: f32, primaries: Primaries) -> EnvMap {
         let (width, height) = (512, 256);
         let texels = (0..width * height)
             .map(|i| {
@@ -47,7 +49,7 @@ impl Sky {
             })
             .collect();
         EnvMap::from_base_level(
-            EnvLevel { width, height, texels },
+            into_primaries(EnvLevel { width, height, texels }, Primaries::Rec709, primaries),
             &EnvOptions { rotation_deg, ..EnvOptions::default() },
         )
     }
@@ -66,7 +68,7 @@ impl ImageScene {
     /// The scene prepared for `settings`, with its environment.
     pub fn prepare(&self, settings: &Settings) -> Result<Prepared, PrepareError> {
         let mut prepared = Prepared::new(&self.scene, settings)?;
-        prepared.set_environment(self.sky.map(self.rotation_deg), settings);
+        prepared.set_environment(self.sky.map(self.rotation_deg, settings.primaries), settings);
         Ok(prepared)
     }
 }

@@ -16,7 +16,7 @@ pub(super) fn source_primaries(source: &EnvSource, options: &EnvOptions) -> Prim
 /// Every texel of `level` re-expressed from `from` into `to` primaries with the matrix of
 /// `bake/MODEL.md` Eq. 11b (Bradford between D65 and the ACES white). Rec.709 maps are inside
 /// Rec.2020 and ACEScg, so they stay non-negative there.
-pub(super) fn into_primaries(mut level: EnvLevel, from: Primaries, to: Primaries) -> EnvLevel {
+pub fn into_primaries(mut level: EnvLevel, from: Primaries, to: Primaries) -> EnvLevel {
     if from == to {
         return level;
     }

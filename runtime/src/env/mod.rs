@@ -26,7 +26,8 @@ pub use sky::SKY_SUN_DIRECTION;
 pub use source::{EnvOptions, EnvSource, Mapping};
 
 use angular::angular_to_equirect;
-use convert::{into_primaries, source_primaries};
+pub use convert::into_primaries;
+use convert::source_primaries;
 use decode::{city_level, read_file};
 use glam::Vec2;
 use sky::sky_level;
