@@ -125,55 +125,8 @@ impl Prepared {
         settings: &Settings,
         max_texture_side: u32,
     ) -> Result<Prepared, PrepareError> {
-        let bad = |m: String| Err(PrepareError::Settings(m));
-        let sides = 1..=MAX_IMAGE_SIDE;
-        if !sides.contains(&settings.width) || !sides.contains(&settings.height) {
-            return bad(format!(
-                "image size {}x{}: expected 1..={MAX_IMAGE_SIDE} pixels on each side",
-                settings.width, settings.height
-            ));
-        }
-        if !(1..=MAX_SAMPLES).contains(&settings.samples) {
-            return bad(format!("--samples {}: expected 1..={MAX_SAMPLES}", settings.samples));
-        }
-        if settings.film == FilmMethod::Belcour && settings.primaries != Primaries::Rec709 {
-            return bad(format!(
-                "--film belcour with --primaries {}: belcour is Rec.709 only (its shader converts to \
-                 Rec.709); use another film method or --primaries rec709",
-                settings.primaries
-            ));
-        }
-        if scene.bubbles.len() > MAX_BUBBLES {
-            return bad(format!("{} bubbles: at most {MAX_BUBBLES} per scene", scene.bubbles.len()));
-        }
-        let mut stacks: Vec<FilmStack> = Vec::new();
-        let bubbles = scene
-            .bubbles
-            .iter()
-            .enumerate()
-            .map(|(i, b)| {
-                let stack = FilmStack { eta_outer: 1.0, eta_film: b.film_ior, eta_inner: 1.0 };
-                let layer = stacks.iter().position(|s| *s == stack).unwrap_or_else(|| {
-                    stacks.push(stack);
-                    stacks.len() - 1
-                });
-                BubbleData {
-                    center: b.center.to_array(),
-                    radius: b.radius,
-                    thickness_min_nm: b.thickness_min_nm,
-                    thickness_max_nm: b.thickness_max_nm,
-                    noise_scale: b.noise_scale,
-                    noise_octaves: b.noise_octaves,
-                    noise_speed: b.noise_speed,
-                    drainage: b.drainage,
-                    // Far apart in the noise domain, so that bubbles do not share a pattern.
-                    seed: 17.0 + 31.7 * i as f32,
-                    film_layer: layer as u32,
-                    film_ior: b.film_ior as f32,
-                    _pad: [0.0; 3],
-                }
-            })
-            .collect::<Vec<_>>();
+        check(scene, settings)?;
+        let (bubbles, stacks) = bubbles_and_stacks(scene);
         let e = &scene.environment;
         let env_options = EnvOptions {
             rotation_deg: e.rotation_deg,
@@ -266,6 +219,65 @@ impl Prepared {
             (None, _) => FilmShading::Lut(&self.luts),
         }
     }
+}
+
+/// Refuses settings no backend can render, before any work.
+fn check(scene: &Scene, settings: &Settings) -> Result<(), PrepareError> {
+    let bad = |m: String| Err(PrepareError::Settings(m));
+    let sides = 1..=MAX_IMAGE_SIDE;
+    if !sides.contains(&settings.width) || !sides.contains(&settings.height) {
+        return bad(format!(
+            "image size {}x{}: expected 1..={MAX_IMAGE_SIDE} pixels on each side",
+            settings.width, settings.height
+        ));
+    }
+    if !(1..=MAX_SAMPLES).contains(&settings.samples) {
+        return bad(format!("--samples {}: expected 1..={MAX_SAMPLES}", settings.samples));
+    }
+    if settings.film == FilmMethod::Belcour && settings.primaries != Primaries::Rec709 {
+        return bad(format!(
+            "--film belcour with --primaries {}: belcour is Rec.709 only (its shader converts to \
+             Rec.709); use another film method or --primaries rec709",
+            settings.primaries
+        ));
+    }
+    if scene.bubbles.len() > MAX_BUBBLES {
+        return bad(format!("{} bubbles: at most {MAX_BUBBLES} per scene", scene.bubbles.len()));
+    }
+    Ok(())
+}
+
+/// The bubbles as the shader reads them, and the distinct film stacks (one LUT layer each).
+fn bubbles_and_stacks(scene: &Scene) -> (Vec<BubbleData>, Vec<FilmStack>) {
+    let mut stacks: Vec<FilmStack> = Vec::new();
+    let bubbles = scene
+        .bubbles
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let stack = FilmStack { eta_outer: 1.0, eta_film: b.film_ior, eta_inner: 1.0 };
+            let layer = stacks.iter().position(|s| *s == stack).unwrap_or_else(|| {
+                stacks.push(stack);
+                stacks.len() - 1
+            });
+            BubbleData {
+                center: b.center.to_array(),
+                radius: b.radius,
+                thickness_min_nm: b.thickness_min_nm,
+                thickness_max_nm: b.thickness_max_nm,
+                noise_scale: b.noise_scale,
+                noise_octaves: b.noise_octaves,
+                noise_speed: b.noise_speed,
+                drainage: b.drainage,
+                // Far apart in the noise domain, so that bubbles do not share a pattern.
+                seed: 17.0 + 31.7 * i as f32,
+                film_layer: layer as u32,
+                film_ior: b.film_ior as f32,
+                _pad: [0.0; 3],
+            }
+        })
+        .collect::<Vec<_>>();
+    (bubbles, stacks)
 }
 
 /// No lookup is finer than a pixel: primary rays spread by one, reflections by more. The ground
