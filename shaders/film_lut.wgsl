@@ -23,18 +23,23 @@ fn lut_texel_and_weight(u: f32, n: u32) -> vec2<f32> {
     return vec2<f32>(i, x - i);
 }
 
-fn lut_sample(layer: u32, d_nm: f32, cos_theta: f32) -> vec3<f32> {
+// Twin of `Lut::sample`: film `film`'s s light is in layer 2 film, its p light in the next.
+fn lut_sample(film: u32, d_nm: f32, cos_theta: f32) -> FilmReflectance {
     let u = lut_axis_u(d_nm, params.lut_axes.x, params.lut_thickness_nm);
     let v = lut_axis_u(cos_theta, params.lut_axes.y, params.lut_cos);
     let tx = lut_texel_and_weight(u, params.lut_size.x);
     let ty = lut_texel_and_weight(v, params.lut_size.y);
-    let x0 = u32(tx.x);
-    let y0 = u32(ty.x);
-    let t00 = textureLoad(lut_texture, vec2<u32>(x0, y0), layer, 0).rgb;
-    let t10 = textureLoad(lut_texture, vec2<u32>(x0 + 1u, y0), layer, 0).rgb;
-    let t01 = textureLoad(lut_texture, vec2<u32>(x0, y0 + 1u), layer, 0).rgb;
-    let t11 = textureLoad(lut_texture, vec2<u32>(x0 + 1u, y0 + 1u), layer, 0).rgb;
-    let bottom = t00 + (t10 - t00) * tx.y;
-    let top = t01 + (t11 - t01) * tx.y;
-    return bottom + (top - bottom) * ty.y;
+    let corner = vec2<u32>(u32(tx.x), u32(ty.x));
+    return FilmReflectance(lut_bilinear(corner, 2u * film, tx.y, ty.y), lut_bilinear(corner, 2u * film + 1u, tx.y, ty.y));
+}
+
+// The bilinear mean of the four texels from `corner` in `layer`, weights `wx` and `wy`.
+fn lut_bilinear(corner: vec2<u32>, layer: u32, wx: f32, wy: f32) -> vec3<f32> {
+    let t00 = textureLoad(lut_texture, corner, layer, 0).rgb;
+    let t10 = textureLoad(lut_texture, corner + vec2<u32>(1u, 0u), layer, 0).rgb;
+    let t01 = textureLoad(lut_texture, corner + vec2<u32>(0u, 1u), layer, 0).rgb;
+    let t11 = textureLoad(lut_texture, corner + vec2<u32>(1u, 1u), layer, 0).rgb;
+    let bottom = t00 + (t10 - t00) * wx;
+    let top = t01 + (t11 - t01) * wx;
+    return bottom + (top - bottom) * wy;
 }

@@ -13,5 +13,6 @@ fn film_only(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let input = film_inputs[id.x];
-    film_outputs[id.x] = vec4<f32>(film_reflectance(bubbles[0], input.x, input.y), 1.0);
+    let r = film_reflectance(bubbles[0], input.x, input.y);
+    film_outputs[id.x] = vec4<f32>(0.5 * (r.s + r.p), 1.0);
 }

@@ -1,6 +1,6 @@
 // Film colour from the direct spectral sum, in f32: bake/MODEL.md Eq. 1-11 for a film with the
-// same medium on both sides (a bubble: r23 = -r12, so q = r12^2 and B are real). The f64 twin is
-// `Spectrum::film_rgb` in bake/src/spectral.rs; the test `shader_twins::spectral_shader_matches_the_f64_core`
+// same medium on both sides (a bubble: r23 = -r12, so q = r12^2 and B are real), for s and for p
+// light. The f64 twin is `Spectrum::film_rgb_polarised_at` in bake/src/spectral.rs; the test `shader_twins::spectral_shader_matches_the_f64_core`
 // bounds their difference.
 
 struct SpectralSample {
@@ -19,19 +19,28 @@ struct AiryReal {
     a0: f32,
     b: f32,
     q: f32,
+    // 1 - q, from the cosines rather than by subtraction: near grazing incidence q -> 1, and the
+    // reflectance of a thin film there hangs on 1 - q (R ~ delta^2 / (1 - q)^2).
+    one_minus_q: f32,
     taylor_max_w4: f32,
 }
 
-fn film_airy(r12: f32) -> AiryReal {
+fn film_airy(r12: f32, one_minus_q: f32) -> AiryReal {
     let q = r12 * r12;
-    let t = -r12 * (1.0 - q);
-    let one_minus_q_sq = (1.0 - q) * (1.0 + q);
+    let t = -r12 * one_minus_q;
+    let one_minus_q_sq = one_minus_q * (1.0 + q);
     let a0 = q + t * t / one_minus_q_sq;
     let b = t * r12 + q * t * t / one_minus_q_sq;
     let eulerian = 1.0 + q * (11.0 + q * (11.0 + q));
-    let one_minus_q = 1.0 - q;
     let error_per_w4 = abs(b) * eulerian / (960.0 * one_minus_q * one_minus_q * one_minus_q * one_minus_q * one_minus_q);
-    return AiryReal(a0, b, q, FILM_TAYLOR_TOLERANCE / max(error_per_w4, 1e-30));
+    return AiryReal(a0, b, q, one_minus_q, FILM_TAYLOR_TOLERANCE / max(error_per_w4, 1e-30));
+}
+
+// 1 - q e^{i angle} = (1 - q) + 2 q sin^2(angle / 2) - i q sin(angle), free of the cancellation
+// of 1 - q cos(angle).
+fn film_one_minus_qz(airy: AiryReal, angle: f32) -> vec2<f32> {
+    let h = sin(0.5 * angle);
+    return vec2<f32>(airy.one_minus_q + 2.0 * airy.q * h * h, -airy.q * sin(angle));
 }
 
 fn film_cmul(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
@@ -47,18 +56,15 @@ fn film_bin_average(airy: AiryReal, delta: f32, width: f32) -> f32 {
     let qz = airy.q * z;
     let w2 = width * width;
     if w2 * w2 <= airy.taylor_max_w4 {
-        let den = vec2<f32>(1.0 - qz.x, -qz.y);
+        let den = film_one_minus_qz(airy, delta);
         let inv = vec2<f32>(den.x, -den.y) / dot(den, den);
         let r = airy.b * film_cmul(z, inv);
         let r_second = film_cmul(film_cmul(r, vec2<f32>(1.0 + qz.x, qz.y)), film_cmul(inv, inv));
         return airy.a0 + 2.0 * (r.x - r_second.x * (w2 / 24.0));
     }
     // With B and q real only the angle term of the logarithms survives.
-    let half_turn = vec2<f32>(cos(0.5 * width), sin(0.5 * width));
-    let za = film_cmul(z, vec2<f32>(half_turn.x, -half_turn.y));
-    let zb = film_cmul(z, half_turn);
-    let u_a = vec2<f32>(1.0, 0.0) - airy.q * za;
-    let u_b = vec2<f32>(1.0, 0.0) - airy.q * zb;
+    let u_a = film_one_minus_qz(airy, delta - 0.5 * width);
+    let u_b = film_one_minus_qz(airy, delta + 0.5 * width);
     let ratio = film_cmul(u_b, vec2<f32>(u_a.x, -u_a.y));
     return airy.a0 - 2.0 * (airy.b / airy.q) * atan2(ratio.y, ratio.x) / width;
 }
@@ -87,19 +93,27 @@ fn film_r12(eta: f32, c1: f32, c2: f32) -> vec2<f32> {
     return vec2<f32>((c1 - eta * c2) / (c1 + eta * c2), (eta * c1 - c2) / (eta * c1 + c2));
 }
 
-fn film_spectral(d_nm: f32, cos_theta: f32, eta: f32) -> vec3<f32> {
+// 1 - r12^2 = (1 - r12)(1 + r12) for s (x) and p (y), each factor from Eq. 2-3 without cancellation.
+fn film_one_minus_r12_sq(eta: f32, c1: f32, c2: f32) -> vec2<f32> {
+    let sum_s = c1 + eta * c2;
+    let sum_p = eta * c1 + c2;
+    return vec2<f32>(4.0 * c1 * eta * c2 / (sum_s * sum_s), 4.0 * eta * c1 * c2 / (sum_p * sum_p));
+}
+
+fn film_spectral(d_nm: f32, cos_theta: f32, eta: f32) -> FilmReflectance {
     let degenerate = film_degenerate(d_nm, cos_theta, eta);
     if degenerate.w == 1.0 {
-        return degenerate.rgb;
+        return FilmReflectance(degenerate.rgb, degenerate.rgb);
     }
     let c1 = cos_theta;
     let cos2_sq = film_cos2_sq(eta, c1);
-    var rgb = vec3<f32>(0.0);
+    var rgb = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
     if cos2_sq >= 0.0 {
         let c2 = sqrt(cos2_sq);
         let r12 = film_r12(eta, c1, c2);
-        let s = film_airy(r12.x);
-        let p = film_airy(r12.y);
+        let one_minus_q = film_one_minus_r12_sq(eta, c1, c2);
+        let s = film_airy(r12.x, one_minus_q.x);
+        let p = film_airy(r12.y, one_minus_q.y);
         let phase = 4.0 * FILM_PI * eta * c2 * d_nm;
         for (var k = 0u; k < params.spectral_count; k++) {
             let sample = spectral_samples[k];
@@ -107,28 +121,38 @@ fn film_spectral(d_nm: f32, cos_theta: f32, eta: f32) -> vec3<f32> {
             let lo = 1.0 / (sample.lambda_nm + 0.5 * sample.bin_nm);
             let delta = phase * 0.5 * (hi + lo);
             let width = phase * (hi - lo);
-            let r = 0.5 * (film_bin_average(s, delta, width) + film_bin_average(p, delta, width));
-            rgb += sample.rgb_weight.xyz * r;
+            rgb.s += sample.rgb_weight.xyz * film_bin_average(s, delta, width);
+            rgb.p += sample.rgb_weight.xyz * film_bin_average(p, delta, width);
         }
         return rgb;
     }
     // Evanescent film (eta < 1 beyond its critical angle): cos(theta_2) = i kappa, unit-modulus
-    // r12, and r = r12 (1 - z) / (1 - r12^2 z) with real z = e^{-4 pi eta kappa d / lambda}.
+    // r12 = (a - i b) / (a + i b), and r = r12 (1 - z) / (1 - r12^2 z) with real
+    // z = e^{-x}, x = 4 pi eta kappa d / lambda. Near grazing incidence r12^2 -> 1 and for thin
+    // films z -> 1, so |r|^2 = (1 - z)^2 / |(1 - r12^2) + (1 - z) r12^2|^2 is formed from 1 - z
+    // and 1 - r12^2 = 4 i a b / (a + i b)^2 directly.
     let kappa = sqrt(-cos2_sq);
-    let r12 = array<vec2<f32>, 2>(
-        film_cdiv(vec2<f32>(c1, -eta * kappa), vec2<f32>(c1, eta * kappa)),
-        film_cdiv(vec2<f32>(eta * c1, -kappa), vec2<f32>(eta * c1, kappa)),
-    );
+    let ab = array<vec2<f32>, 2>(vec2<f32>(c1, eta * kappa), vec2<f32>(eta * c1, kappa));
+    var r12_sq = array<vec2<f32>, 2>();
+    var one_minus_r12_sq = array<vec2<f32>, 2>();
+    for (var pol = 0u; pol < 2u; pol++) {
+        let w = ab[pol];
+        let r12 = film_cdiv(vec2<f32>(w.x, -w.y), w);
+        r12_sq[pol] = film_cmul(r12, r12);
+        one_minus_r12_sq[pol] = film_cdiv(vec2<f32>(0.0, 4.0 * w.x * w.y), film_cmul(w, w));
+    }
     for (var k = 0u; k < params.spectral_count; k++) {
         let sample = spectral_samples[k];
-        let z = exp(-4.0 * FILM_PI * eta * kappa * d_nm / sample.lambda_nm);
-        var r = 0.0;
+        let x = 4.0 * FILM_PI * eta * kappa * d_nm / sample.lambda_nm;
+        // 1 - e^{-x}, by its series where the subtraction would cancel.
+        let one_minus_z = select(1.0 - exp(-x), x * (1.0 - x * (0.5 - x / 6.0)), x < 1e-2);
+        var r = vec2<f32>(0.0);
         for (var pol = 0u; pol < 2u; pol++) {
-            let num = r12[pol] * (1.0 - z);
-            let den = vec2<f32>(1.0, 0.0) - z * film_cmul(r12[pol], r12[pol]);
-            r += 0.5 * dot(num, num) / dot(den, den);
+            let den = one_minus_r12_sq[pol] + one_minus_z * r12_sq[pol];
+            r[pol] = one_minus_z * one_minus_z / dot(den, den);
         }
-        rgb += sample.rgb_weight.xyz * r;
+        rgb.s += sample.rgb_weight.xyz * r.x;
+        rgb.p += sample.rgb_weight.xyz * r.y;
     }
     return rgb;
 }

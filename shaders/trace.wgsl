@@ -25,6 +25,10 @@ const AOV_REFLECTANCE: u32 = 2u;
 override REFLECTION_TESTS: bool = true;
 // Output words per pixel: 2 (RGBA half) or 4 (RGBA f32).
 override OUTPUT_WORDS: u32 = 2u;
+// `Transport`: s and p carried apart (false: their mean at every crossing), and how many times a
+// reflected ray is reflected again at the first film it meets (runtime/MODEL.md Eq. M4).
+override POLARISED: bool = true;
+override REFLECTED_BOUNCES: u32 = 1u;
 
 struct Params {
     origin: vec3<f32>,
@@ -169,23 +173,64 @@ fn env_lookup(dir: vec3<f32>, spread: f32) -> vec3<f32> {
 // Twin of `film::CONSTANT_REFLECTANCE`.
 const FILM_CONSTANT_REFLECTANCE: f32 = 0.04;
 
+// A film's reflectance of s and of p light, RGB each; twin of `Polarised<Vec3>`.
+struct FilmReflectance {
+    s: vec3<f32>,
+    p: vec3<f32>,
+}
+
 // Twin of `FilmShading::reflectance`, by `FILM_METHOD`.
-fn film_reflectance(b: Bubble, d_nm: f32, cos_theta: f32) -> vec3<f32> {
+fn film_reflectance(b: Bubble, d_nm: f32, cos_theta: f32) -> FilmReflectance {
     if FILM_METHOD == FILM_SPECTRAL {
         return film_spectral(d_nm, cos_theta, b.film_ior);
     } else if FILM_METHOD == FILM_CONSTANT {
-        return vec3<f32>(FILM_CONSTANT_REFLECTANCE);
+        return FilmReflectance(vec3<f32>(FILM_CONSTANT_REFLECTANCE), vec3<f32>(FILM_CONSTANT_REFLECTANCE));
     } else if FILM_METHOD == FILM_BELCOUR {
-        return film_belcour(d_nm, cos_theta, b.film_ior);
+        let rgb = film_belcour(d_nm, cos_theta, b.film_ior);
+        return FilmReflectance(rgb, rgb);
     }
     return lut_sample(b.film_layer, d_nm, cos_theta);
 }
+
+// Twin of `polarisation::Weight`: how much the camera sees of s and of p light arriving along a
+// ray, in the frame whose s axis is `s_axis` (zero: none yet).
+struct Weight {
+    s: vec3<f32>,
+    p: vec3<f32>,
+    s_axis: vec3<f32>,
+}
+
+// Twin of `Weight::DETECTOR`.
+fn detector_weight() -> Weight {
+    return Weight(vec3<f32>(1.0), vec3<f32>(1.0), vec3<f32>(0.0));
+}
+
+// Twin of `Weight::turned` (Eq. M2).
+fn weight_turned(w: Weight, s_axis: vec3<f32>) -> Weight {
+    if all(s_axis == vec3<f32>(0.0)) {
+        return w;
+    }
+    let cos_phi = dot(w.s_axis, s_axis);
+    let cos_2phi = 2.0 * cos_phi * cos_phi - 1.0;
+    let i = 0.5 * (w.s + w.p);
+    let q = 0.5 * (w.s - w.p) * cos_2phi;
+    return Weight(i + q, i - q, s_axis);
+}
+
+// Twin of `Weight::of` (Eq. M3).
+fn weight_of(w: Weight, l: vec3<f32>) -> vec3<f32> {
+    return 0.5 * (w.s + w.p) * l;
+}
+
+// Twin of `S_AXIS_MIN`.
+const S_AXIS_MIN: f32 = 1e-6;
 
 struct Shaded {
     point: vec3<f32>,
     reflected: vec3<f32>,
     thickness_nm: f32,
-    reflectance: vec3<f32>,
+    reflectance: FilmReflectance,
+    s_axis: vec3<f32>,
     spread_gain: f32,
 }
 
@@ -201,9 +246,36 @@ fn shade_crossing(origin: vec3<f32>, dir: vec3<f32>, hit: Crossing, footprint: f
     if FILM_METHOD != FILM_CONSTANT {
         d_nm = noise_thickness_nm(normal, film, params.time);
     }
-    let reflectance = film_reflectance(b, d_nm, cos_theta);
+    var reflectance = film_reflectance(b, d_nm, cos_theta);
+    if !POLARISED {
+        let mean = 0.5 * (reflectance.s + reflectance.p);
+        reflectance = FilmReflectance(mean, mean);
+    }
     let reflected = dir - normal * (2.0 * dot(dir, normal));
-    return Shaded(point, reflected, d_nm, reflectance, 2.0 * footprint / b.radius);
+    let s_axis = cross(dir, normal);
+    var unit_s_axis = vec3<f32>(0.0);
+    if length(s_axis) > S_AXIS_MIN {
+        unit_s_axis = normalize(s_axis);
+    }
+    return Shaded(point, reflected, d_nm, reflectance, unit_s_axis, 2.0 * footprint / b.radius);
+}
+
+struct Split {
+    reflected: Weight,
+    transmitted: Weight,
+}
+
+// Twin of `Shaded::split`.
+fn split_weight(s: Shaded, w: Weight) -> Split {
+    let t = weight_turned(w, s.s_axis);
+    let r = s.reflectance;
+    return Split(Weight(t.s * r.s, t.p * r.p, t.s_axis),
+        Weight(t.s * (vec3<f32>(1.0) - r.s), t.p * (vec3<f32>(1.0) - r.p), t.s_axis));
+}
+
+// Twin of `self_offset`.
+fn self_offset(b: u32) -> f32 {
+    return 1e-4 * bubbles[b].radius;
 }
 
 // Twin of `Tracer::reflected_crossing`.
@@ -215,10 +287,10 @@ fn reflected_crossing(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, from_bubble
     return Crossing(t, from_bubble, t > t_min);
 }
 
-// Twin of `Tracer::trace_reflected`: crossings along a reflected ray reflect the environment only.
-fn trace_reflected(origin: vec3<f32>, dir: vec3<f32>, spread: f32, t_start: f32, from_bubble: u32) -> vec3<f32> {
+// Twin of `Tracer::trace_on`: crossings along the ray reflect the environment only.
+fn trace_on(origin: vec3<f32>, dir: vec3<f32>, spread: f32, t_start: f32, from_bubble: u32, weight: Weight) -> vec3<f32> {
     var radiance = vec3<f32>(0.0);
-    var throughput = vec3<f32>(1.0);
+    var w = weight;
     var t_min = t_start;
     for (var i = 0u; i < MAX_CROSSINGS; i++) {
         let hit = reflected_crossing(origin, dir, t_min, from_bubble);
@@ -226,11 +298,47 @@ fn trace_reflected(origin: vec3<f32>, dir: vec3<f32>, spread: f32, t_start: f32,
             break;
         }
         let s = shade_crossing(origin, dir, hit, spread * hit.t);
-        radiance += throughput * s.reflectance * env_lookup(s.reflected, spread + s.spread_gain);
-        throughput *= vec3<f32>(1.0) - s.reflectance;
+        let split = split_weight(s, w);
+        radiance += weight_of(split.reflected, env_lookup(s.reflected, spread + s.spread_gain));
+        w = split.transmitted;
         t_min = hit.t;
     }
-    return radiance + throughput * env_lookup(dir, spread);
+    return radiance + weight_of(w, env_lookup(dir, spread));
+}
+
+// Twin of `trace::REFLECTED_CUT`.
+const REFLECTED_CUT: f32 = 1e-4;
+
+fn max_element3(v: vec3<f32>) -> f32 {
+    return max(max(v.x, v.y), v.z);
+}
+
+// Twin of `Tracer::trace_reflected` (Eq. M4).
+fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, start_bubble: u32, weight: Weight) -> vec3<f32> {
+    var origin = start;
+    var dir = start_dir;
+    var spread = start_spread;
+    var from_bubble = start_bubble;
+    var w = weight;
+    var radiance = vec3<f32>(0.0);
+    for (var k = 0u; k < REFLECTED_BOUNCES; k++) {
+        if max(max_element3(w.s), max_element3(w.p)) < REFLECTED_CUT {
+            break;
+        }
+        let hit = reflected_crossing(origin, dir, self_offset(from_bubble), from_bubble);
+        if !hit.found {
+            break;
+        }
+        let s = shade_crossing(origin, dir, hit, spread * hit.t);
+        let split = split_weight(s, w);
+        radiance += trace_on(s.point, dir, spread, self_offset(hit.bubble), hit.bubble, split.transmitted);
+        origin = s.point;
+        dir = s.reflected;
+        spread += s.spread_gain;
+        from_bubble = hit.bubble;
+        w = split.reflected;
+    }
+    return radiance + weight_of(w, env_lookup(dir, spread));
 }
 
 struct Primary {
@@ -244,7 +352,7 @@ fn trace_primary(dir: vec3<f32>) -> Primary {
     let origin = params.origin;
     let spread = params.pixel_angle;
     var radiance = vec3<f32>(0.0);
-    var throughput = vec3<f32>(1.0);
+    var w = detector_weight();
     var first = Primary(vec3<f32>(0.0), 0.0, vec3<f32>(0.0));
     var have_first = false;
     var t_min = 0.0;
@@ -255,16 +363,15 @@ fn trace_primary(dir: vec3<f32>) -> Primary {
         }
         let s = shade_crossing(origin, dir, hit, spread * hit.t);
         if !have_first {
-            first = Primary(vec3<f32>(0.0), s.thickness_nm, s.reflectance);
+            first = Primary(vec3<f32>(0.0), s.thickness_nm, 0.5 * (s.reflectance.s + s.reflectance.p));
             have_first = true;
         }
-        let self_offset = 1e-4 * bubbles[hit.bubble].radius;
-        let incoming = trace_reflected(s.point, s.reflected, spread + s.spread_gain, self_offset, hit.bubble);
-        radiance += throughput * s.reflectance * incoming;
-        throughput *= vec3<f32>(1.0) - s.reflectance;
+        let split = split_weight(s, w);
+        radiance += trace_reflected(s.point, s.reflected, spread + s.spread_gain, hit.bubble, split.reflected);
+        w = split.transmitted;
         t_min = hit.t;
     }
-    radiance += throughput * env_lookup(dir, spread);
+    radiance += weight_of(w, env_lookup(dir, spread));
     return Primary(radiance, first.thickness_nm, first.reflectance);
 }
 

@@ -4,8 +4,8 @@ use exr::prelude::*;
 use std::path::Path;
 use thinfilm_bake::bake;
 use thinfilm_bake::lut::{Lut, LutSpec, Precision};
-use thinfilm_bake::lut_file::{header_text, read_lut, write_lut, ATTRIBUTE};
-use thinfilm_bake::{FilmStack, Primaries};
+use thinfilm_bake::lut_file::{header_text, read_lut, write_lut, ATTRIBUTE, CHANNELS};
+use thinfilm_bake::{FilmStack, Polarised, Primaries};
 use thinfilm_tests::repo_path;
 
 #[test]
@@ -68,10 +68,13 @@ fn write_exr(path: &Path, size: (usize, usize), channels: Vec<(&str, FlatSamples
 }
 
 fn half_planes(lut: &Lut) -> Vec<(&'static str, FlatSamples)> {
-    ["R", "G", "B"]
+    CHANNELS
         .iter()
         .enumerate()
-        .map(|(c, n)| (*n, FlatSamples::F16(lut.texels.iter().map(|t| f16::from_f32(t[c])).collect())))
+        .map(|(c, n)| {
+            let value = |t: &Polarised<[f32; 3]>| if c < 3 { t.s[c] } else { t.p[c - 3] };
+            (*n, FlatSamples::F16(lut.texels.iter().map(|t| f16::from_f32(value(t))).collect()))
+        })
         .collect()
 }
 
@@ -154,16 +157,16 @@ fn malformed_luts_are_rejected_with_their_reason() {
     );
     let mut planes = half_planes(&lut);
     planes.remove(1);
-    case(planes, Some(&good), size, "channel G is missing");
+    case(planes, Some(&good), size, "channel s.G is missing");
     let mut planes = half_planes(&lut);
     planes.push(("A", FlatSamples::F16(vec![f16::ONE; size.0 * size.1])));
     case(planes, Some(&good), size, "unexpected channel A");
     let mut with_nan = lut.clone();
-    with_nan.texels[40][2] = f32::NAN;
-    case(half_planes(&with_nan), Some(&good), size, "texel (7, 1) channel B is NaN");
+    with_nan.texels[40].p[2] = f32::NAN;
+    case(half_planes(&with_nan), Some(&good), size, "texel (7, 1) channel p.B is NaN");
     let wider = (size.0 + 1, size.1);
     let planes =
-        ["R", "G", "B"].iter().map(|n| (*n, FlatSamples::F16(vec![f16::ZERO; wider.0 * wider.1]))).collect();
+        CHANNELS.iter().map(|n| (*n, FlatSamples::F16(vec![f16::ZERO; wider.0 * wider.1]))).collect();
     case(planes, Some(&good), wider, "header says 33x9 samples but the image is 34x9");
 }
 

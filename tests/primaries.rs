@@ -77,6 +77,7 @@ fn every_exr_names_its_chromaticities_and_settings_byte_for_byte() {
             "film = lut\n".into(),
             "samples = 1\n".into(),
             "time_s = 0.5\n".into(),
+            "polarised = true\n".into(),
             "scene = builtin\n".into(),
             format!("lut0.primaries = {primaries}\n"),
             "lut0.n_film = 1.33\n".into(),

@@ -115,22 +115,27 @@ fn spectral_shader_matches_the_f64_core() {
     // The 1 nm reference, a coarse grid and the three-wavelength shortcut run the same shader code.
     for method in [FilmMethod::Spectral(None), FilmMethod::Spectral(Some(16)), FilmMethod::Rgb3] {
         let spectrum = method.spectrum(Illuminant::D65).unwrap();
-        let got =
-            run_wgsl("vec4<f32>(film_spectral(input.x, input.y, input.z), 0.0)", &inputs, Some(&spectrum));
         let mut worst = 0.0f64;
-        for (input, rgb) in inputs.iter().zip(&got) {
-            let stack = FilmStack { eta_outer: 1.0, eta_film: input[2] as f64, eta_inner: 1.0 };
-            let want = spectrum.film_rgb(&stack, input[0] as f64, input[1] as f64);
-            for c in 0..3 {
-                assert!(rgb[c].is_finite(), "{} {input:?} gave {rgb:?}", method.name());
-                worst = worst.max((rgb[c] as f64 - want[c]).abs());
+        for light in ["s", "p"] {
+            let expression = format!("vec4<f32>(film_spectral(input.x, input.y, input.z).{light}, 0.0)");
+            let got = run_wgsl(&expression, &inputs, Some(&spectrum));
+            for (input, rgb) in inputs.iter().zip(&got) {
+                let stack = FilmStack { eta_outer: 1.0, eta_film: input[2] as f64, eta_inner: 1.0 };
+                let want = spectrum.film_rgb_polarised_at(&stack.at(input[1] as f64), input[0] as f64);
+                let want = if light == "s" { want.s } else { want.p };
+                for c in 0..3 {
+                    assert!(rgb[c].is_finite(), "{} {light} {input:?} gave {rgb:?}", method.name());
+                    worst = worst.max((rgb[c] as f64 - want[c]).abs());
+                }
             }
         }
         eprintln!("{}: worst |f32 GPU - f64 core| {worst:e} over {} inputs", method.name(), inputs.len());
-        // f32 sums up to 471 terms with phases up to 1e5 rad, whose f32 rounding moves a fringe by
-        // ~1e-3 rad at d = 10^4 nm: a few 1e-4 of reflectance at worst (dE2000 ~ 0.1). Three
-        // monochromatic samples keep the fringe's full amplitude, so their rounding shows more.
-        let bound = if method == FilmMethod::Rgb3 { 2e-3 } else { 5e-4 };
+        // The sums form 1 - q and 1 - e^{-x} without cancellation (film_one_minus_qz,
+        // film_one_minus_r12_sq), so what is left is f32 rounding of the phase: up to 1e5 rad, it
+        // moves a fringe by ~1e-3 rad at d = 10^4 nm, which many samples average down to ~1e-5.
+        // Three monochromatic samples keep each polarisation's full fringe (s reaches 1.4 times
+        // the amplitude of the mean of s and p near grazing incidence), so their rounding shows more.
+        let bound = if method == FilmMethod::Rgb3 { 3e-3 } else { 5e-5 };
         assert!(worst < bound, "{}: worst difference {worst:e}", method.name());
     }
 }
@@ -180,7 +185,7 @@ fn the_film_only_pass_evaluates_the_film_methods() {
         let worst = points
             .iter()
             .zip(&got)
-            .map(|(p, g)| (film.reflectance(0, p[0], p[1]) - Vec3::new(g[0], g[1], g[2])).abs().max_element())
+            .map(|(p, g)| (film.unpolarised(0, p[0], p[1]) - Vec3::new(g[0], g[1], g[2])).abs().max_element())
             .fold(0.0, f32::max);
         // The LUT is the same f32 arithmetic on both sides; the others are f32 against f64.
         let bound = if method == FilmMethod::Lut { 1e-6 } else { 5e-4 };

@@ -80,7 +80,7 @@ fn damaged_lut_files_are_errors() {
         let mut damaged = bytes.clone();
         damaged[i] ^= 0x5a;
         if let Ok(lut) = thinfilm_bake::lut_file::decode(&damaged) {
-            assert!(lut.texels.iter().flatten().all(|v| v.is_finite()));
+            assert!(lut.texels.iter().flat_map(|t| t.s.into_iter().chain(t.p)).all(|v| v.is_finite()));
         }
     }
 }

@@ -16,7 +16,7 @@ fn film_eval(c: &mut Criterion) {
     group.throughput(Throughput::Elements(points.len() as u64));
     let lut = bake::bake(&LutSpec::soap_default(), &|_| {});
     group.bench_function("lut 1024x256 half (default)", |b| {
-        b.iter(|| points.iter().map(|&(d, cos)| lut.sample(black_box(d), black_box(cos))[0]).sum::<f32>())
+        b.iter(|| points.iter().map(|&(d, cos)| lut.sample(black_box(d), black_box(cos)).s[0]).sum::<f32>())
     });
     group.bench_function("belcour", |b| {
         b.iter(|| {

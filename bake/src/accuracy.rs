@@ -102,7 +102,7 @@ pub fn test_points(spec: &LutSpec, n_random: usize, seed: u64) -> Vec<Point> {
 }
 
 /// dE2000 between what `lut` returns at each point and the direct sum of `reference` there, the
-/// sum taken in the LUT's primaries.
+/// sum taken in the LUT's primaries: the larger of the s and the p colour's error.
 pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
     let reference = &reference.clone().in_primaries(lut.spec.primaries);
     let transform = SpectralTransform::for_lut(&lut.spec, reference);
@@ -111,8 +111,8 @@ pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
         .map(|&p| {
             let film = lut.spec.stack.at(p.cos_theta as f64);
             let want = transform.film_rgb_or_sum(reference, &film, p.d_nm as f64);
-            let got = DVec3::from_array(lut.sample(p.d_nm, p.cos_theta).map(f64::from));
-            (reference.delta_e(got, want), p)
+            let got = lut.sample(p.d_nm, p.cos_theta).map(|rgb| DVec3::from_array(rgb.map(f64::from)));
+            (reference.delta_e(got.s, want.s).max(reference.delta_e(got.p, want.p)), p)
         })
         .collect();
     let (grazing, main): (Vec<_>, Vec<_>) =
@@ -137,8 +137,8 @@ mod tests {
             .map(|p| {
                 let film = spec.stack.at(p.cos_theta as f64);
                 let fast = transform.film_rgb_or_sum(&reference, &film, p.d_nm as f64);
-                let direct = reference.film_rgb_at(&film, p.d_nm as f64);
-                reference.delta_e(fast, direct)
+                let direct = reference.film_rgb_polarised_at(&film, p.d_nm as f64);
+                reference.delta_e(fast.s, direct.s).max(reference.delta_e(fast.p, direct.p))
             })
             .reduce(|| 0.0, f64::max);
         eprintln!(

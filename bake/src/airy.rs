@@ -55,16 +55,23 @@ impl FilmStack {
     }
 }
 
-/// Reflectance for s and p polarisation; unpolarised light reflects their mean.
+/// A quantity for s and p polarisation (a reflectance, or its colour); unpolarised light gets
+/// their mean.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Polarised {
-    pub s: f64,
-    pub p: f64,
+pub struct Polarised<T = f64> {
+    pub s: T,
+    pub p: T,
 }
 
-impl Polarised {
-    pub fn unpolarised(self) -> f64 {
-        0.5 * (self.s + self.p)
+impl<T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>> Polarised<T> {
+    pub fn unpolarised(self) -> T {
+        (self.s + self.p) * 0.5
+    }
+}
+
+impl<T> Polarised<T> {
+    pub fn map<U>(self, f: impl Fn(T) -> U) -> Polarised<U> {
+        Polarised { s: f(self.s), p: f(self.p) }
     }
 }
 

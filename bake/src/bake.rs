@@ -3,7 +3,7 @@
 //! direct sum elsewhere (near grazing incidence).
 
 use crate::airy::FilmStack;
-use crate::airy::PhaseBin;
+use crate::airy::{PhaseBin, Polarised};
 use crate::fresnel::{cos_theta_in, fresnel_r};
 use crate::lut::{Lut, LutSpec};
 use crate::spectral::{Spectrum, WavelengthGrid};
@@ -25,11 +25,12 @@ pub fn bake(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> Lut {
     let spectrum = spectrum_for(spec);
     let harmonics = transform::lut_rows(spec, &spectrum);
     let done = AtomicUsize::new(0);
-    let finish_row = |rgb: Vec<DVec3>| -> Vec<[f32; 3]> {
+    let finish_row = |rgb: Vec<Polarised<DVec3>>| -> Vec<Polarised<[f32; 3]>> {
         progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-        rgb.into_iter().map(|rgb| rgb.as_vec3().to_array().map(|c| spec.precision.round(c))).collect()
+        let texel = |rgb: DVec3| rgb.as_vec3().to_array().map(|c| spec.precision.round(c));
+        rgb.into_iter().map(|rgb| rgb.map(texel)).collect()
     };
-    let (transform, mut rows): (SpectralTransform, Vec<Option<Vec<[f32; 3]>>>) = rayon::join(
+    let (transform, mut rows): (SpectralTransform, Vec<Option<Vec<Polarised<[f32; 3]>>>>) = rayon::join(
         || SpectralTransform::new(&spectrum, transform::u_max_of(&harmonics, spec)),
         || {
             (0..spec.height)
@@ -55,14 +56,17 @@ pub fn transform_row(
     spectrum: &Spectrum,
     transform: &SpectralTransform,
     cos_theta_1: f64,
-    harmonics: &Harmonics,
-) -> Vec<DVec3> {
+    harmonics: &Polarised<Harmonics>,
+) -> Vec<Polarised<DVec3>> {
     let film = spec.stack.at(cos_theta_1);
     (0..spec.width)
         .map(|i| {
             let d_nm = spec.thickness_at(i);
             // d = 0 is the bare interface (Eq. 9), which has no harmonics.
-            transform.film_rgb(harmonics, d_nm).unwrap_or_else(|| spectrum.film_rgb_at(&film, d_nm))
+            match (transform.film_rgb(&harmonics.s, d_nm), transform.film_rgb(&harmonics.p, d_nm)) {
+                (Some(s), Some(p)) => Polarised { s, p },
+                _ => spectrum.film_rgb_polarised_at(&film, d_nm),
+            }
         })
         .collect()
 }
@@ -71,16 +75,16 @@ pub fn transform_row(
 /// each thickness.
 /// On either thickness axis d is a polynomial of degree 2 in the column index, and so is the phase:
 /// the phasor e^{i delta} is advanced by two complex multiplications instead of a sine and cosine.
-pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<DVec3> {
+pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<Polarised<DVec3>> {
     let film = spec.stack.at(cos_theta_1);
     let d: Vec<f64> = (0..spec.width).map(|i| spec.thickness_at(i)).collect();
     let Some((phase_per_nm, airy_s, airy_p)) = film.propagating() else {
-        return d.iter().map(|&d_nm| spectrum.film_rgb_at(&film, d_nm)).collect();
+        return d.iter().map(|&d_nm| spectrum.film_rgb_polarised_at(&film, d_nm)).collect();
     };
     // Re-anchor the stepped phasor every so often so that rounding cannot accumulate.
     const REANCHOR: usize = 64;
     let [_, d_linear, d_quadratic] = spec.thickness_axis.polynomial(spec.width, spec.thickness_nm);
-    let mut rgb = vec![DVec3::ZERO; spec.width];
+    let mut rgb = vec![Polarised { s: DVec3::ZERO, p: DVec3::ZERO }; spec.width];
     for s in &spectrum.samples {
         let (centre, width) = PhaseBin::factors(s.lambda_nm, s.bin_nm);
         let mut delta = Phasor::new(phase_per_nm * centre, d_linear, d_quadratic);
@@ -90,12 +94,13 @@ pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<DV
                 delta.anchor(i, d_nm);
             }
             let r = if d_nm <= 0.0 {
-                film.reflectance(d_nm, s.lambda_nm, s.bin_nm).unpolarised()
+                film.reflectance(d_nm, s.lambda_nm, s.bin_nm)
             } else {
                 let bin = PhaseBin { delta: delta.k * d_nm, z: delta.z, width: width_per_nm * d_nm };
-                0.5 * (airy_s.bin_average(&bin) + airy_p.bin_average(&bin))
+                Polarised { s: airy_s.bin_average(&bin), p: airy_p.bin_average(&bin) }
             };
-            *out += s.rgb_weight * r;
+            out.s += s.rgb_weight * r.s;
+            out.p += s.rgb_weight * r.p;
             delta.advance();
         }
     }
@@ -106,7 +111,7 @@ pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<DV
 /// benchmark `bake`): at each texel, Eq. 5 at every point of the spectrum for s and p, with no bin
 /// average and no stepped phasors, in parallel over rows as `bake` is. For timing only: without
 /// Eq. 8 thick films alias.
-pub fn bake_point_sum(spec: &LutSpec) -> Vec<DVec3> {
+pub fn bake_point_sum(spec: &LutSpec) -> Vec<Polarised<DVec3>> {
     let spectrum = spectrum_for(spec);
     let FilmStack { eta_outer: eta_1, eta_film: eta_2, eta_inner: eta_3 } = spec.stack;
     (0..spec.height)
@@ -123,14 +128,13 @@ pub fn bake_point_sum(spec: &LutSpec) -> Vec<DVec3> {
                 let airy = |r12: Complex64, r23: Complex64, z: Complex64| {
                     ((r12 + r23 * z) / (1.0 + r12 * r23 * z)).norm_sqr()
                 };
-                spectrum
-                    .samples
-                    .iter()
-                    .map(|s| {
-                        let z = (Complex64::i() * phase_nm / s.lambda_nm).exp();
-                        s.rgb_weight * (0.5 * (airy(r12_s, r23_s, z) + airy(r12_p, r23_p, z)))
-                    })
-                    .sum::<DVec3>()
+                spectrum.samples.iter().fold(Polarised { s: DVec3::ZERO, p: DVec3::ZERO }, |sum, s| {
+                    let z = (Complex64::i() * phase_nm / s.lambda_nm).exp();
+                    Polarised {
+                        s: sum.s + s.rgb_weight * airy(r12_s, r23_s, z),
+                        p: sum.p + s.rgb_weight * airy(r12_p, r23_p, z),
+                    }
+                })
             })
         })
         .collect()

@@ -288,7 +288,7 @@ fn eval(args: &EvalArgs) -> Result<()> {
             bail!("standard input line {}: '{line}': expected 'd_nm cos_theta' with d_nm >= 0 and cos_theta in [0, 1]", n + 1);
         };
         let rgb = match (&lut, &spectrum) {
-            (Some(lut), _) => lut.sample(d_nm as f32, cos_theta as f32).map(f64::from),
+            (Some(lut), _) => lut.sample_unpolarised(d_nm as f32, cos_theta as f32).map(f64::from),
             (None, Some(spectrum)) => spectrum.film_rgb(&stack, d_nm, cos_theta).to_array(),
             (None, None) if method == FilmMethod::Belcour => belcour_rgb(&stack, d_nm, cos_theta).to_array(),
             (None, None) => [CONSTANT_REFLECTANCE as f64; 3],

@@ -2,15 +2,17 @@
 //! renderer's shader (`shaders/film_lut.wgsl`, `lut_sample`) runs, written here in the same f32
 //! arithmetic so the CPU can return exactly what the GPU does.
 
-use crate::airy::FilmStack;
+use crate::airy::{FilmStack, Polarised};
 use crate::cie::Illuminant;
 use crate::colour::Primaries;
 use std::fmt;
 use std::str::FromStr;
 
 /// Bumped whenever the meaning of a header key or of the texels changes.
-/// Version 2 adds the `primaries` key; version 1 files, which lack it, are Rec.709.
-pub const FORMAT_VERSION: u32 = 2;
+/// Version 2 adds the `primaries` key; version 1 files, which lack it, are Rec.709. Version 3
+/// holds the reflectance of s and of p light apart (channels s.R, s.G, s.B, p.R, p.G, p.B);
+/// the files before it hold their mean only, which the renderer cannot split again.
+pub const FORMAT_VERSION: u32 = 3;
 
 /// How a physical coordinate x in [min, max] maps to the normalised texture coordinate u in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -173,24 +175,41 @@ impl LutSpec {
     }
 }
 
-/// A baked or loaded table: `texels[row * width + column]`, already rounded to the file precision.
+/// A baked or loaded table: `texels[row * width + column]`, the colour of s and of p light's
+/// reflectance, already rounded to the file precision.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Lut {
     pub spec: LutSpec,
-    pub texels: Vec<[f32; 3]>,
+    pub texels: Vec<Polarised<[f32; 3]>>,
 }
 
 impl Lut {
-    /// Linear RGB reflectance (in `spec.primaries`) at (d, cos theta), bilinear between the four nearest samples.
-    /// The shader's `lut_sample` does the same operations in the same order.
-    pub fn sample(&self, d_nm: f32, cos_theta: f32) -> [f32; 3] {
+    /// Linear RGB reflectance (in `spec.primaries`) of s and of p light at (d, cos theta),
+    /// bilinear between the four nearest samples. The shader's `lut_sample` does the same
+    /// operations in the same order.
+    pub fn sample(&self, d_nm: f32, cos_theta: f32) -> Polarised<[f32; 3]> {
+        Polarised { s: self.sample_of(d_nm, cos_theta, |t| t.s), p: self.sample_of(d_nm, cos_theta, |t| t.p) }
+    }
+
+    /// What unpolarised light reflects: the mean of s and p.
+    pub fn sample_unpolarised(&self, d_nm: f32, cos_theta: f32) -> [f32; 3] {
+        let r = self.sample(d_nm, cos_theta);
+        std::array::from_fn(|c| 0.5 * (r.s[c] + r.p[c]))
+    }
+
+    fn sample_of(
+        &self,
+        d_nm: f32,
+        cos_theta: f32,
+        half: impl Fn(&Polarised<[f32; 3]>) -> [f32; 3],
+    ) -> [f32; 3] {
         let s = &self.spec;
         let range = |(a, b): (f64, f64)| (a as f32, b as f32);
         let u = s.thickness_axis.u_f32(d_nm, range(s.thickness_nm));
         let v = s.cos_axis.u_f32(cos_theta, range(s.cos_range));
         let (x0, tx) = texel_and_weight(u, s.width);
         let (y0, ty) = texel_and_weight(v, s.height);
-        let at = |x: usize, y: usize| self.texels[y * s.width + x];
+        let at = |x: usize, y: usize| half(&self.texels[y * s.width + x]);
         let lerp = |a: [f32; 3], b: [f32; 3], t: f32| std::array::from_fn(|c| a[c] + (b[c] - a[c]) * t);
         let bottom = lerp(at(x0, y0), at(x0 + 1, y0), tx);
         let top = lerp(at(x0, y0 + 1), at(x0 + 1, y0 + 1), tx);

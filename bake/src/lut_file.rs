@@ -1,4 +1,4 @@
-//! The LUT as an OpenEXR file: R, G, B channels (half or float) over width = thickness samples and
+//! The LUT as an OpenEXR file: the channels s.R, s.G, s.B, p.R, p.G, p.B (half or float) over width = thickness samples and
 //! height = cos(theta) samples, with every parameter a reader needs in one header attribute.
 //!
 //! The parameters are `key = value` lines of a single text attribute named `thinfilm`, in a fixed
@@ -7,6 +7,7 @@
 //! files. Readers reject a header with a key missing, repeated, unknown, or contradicting the image.
 
 use crate::airy::FilmStack;
+use crate::airy::Polarised;
 use crate::atomic_file::write_atomically;
 use crate::cie::{Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM, OBSERVER};
 use crate::colour::Primaries;
@@ -21,9 +22,9 @@ use std::result::Result;
 pub const ATTRIBUTE: &str = "thinfilm";
 const FORMAT_NAME: &str = "thinfilm-lut";
 const QUANTITY: &str =
-    "unpolarised reflectance factor, linear RGB in the primaries below, white = illuminant";
-/// Version 1's quantity: its texels are Rec.709, and it has no `primaries` key.
-const QUANTITY_V1: &str = "unpolarised reflectance factor, linear Rec.709 RGB, white = illuminant";
+    "reflectance factor of s and of p light, linear RGB in the primaries below, white = illuminant";
+/// The channels: the colour of s light's reflectance, then of p light's.
+pub const CHANNELS: [&str; 6] = ["s.R", "s.G", "s.B", "p.R", "p.G", "p.B"];
 const PLACEMENT: &str = "endpoints";
 
 #[derive(Debug, thiserror::Error)]
@@ -46,7 +47,7 @@ pub enum LutErrorKind {
     #[error("channels: {0}")]
     Channels(String),
     #[error("texel ({x}, {y}) channel {channel} is {value}: a LUT holds finite reflectances")]
-    Texel { x: usize, y: usize, channel: char, value: f32 },
+    Texel { x: usize, y: usize, channel: String, value: f32 },
 }
 
 /// The header text for a spec, keys in their fixed order.
@@ -92,7 +93,7 @@ pub fn write_lut(path: &Path, lut: &Lut) -> Result<(), LutError> {
 fn encode(lut: &Lut) -> exr::error::Result<Vec<u8>> {
     let s = &lut.spec;
     let channel = |c: usize, name: &str| {
-        let values = lut.texels.iter().map(|t| t[c]);
+        let values = lut.texels.iter().map(|t| if c < 3 { t.s[c] } else { t.p[c - 3] });
         let samples = match s.precision {
             Precision::Half => FlatSamples::F16(values.map(f16::from_f32).collect()),
             Precision::Float => FlatSamples::F32(values.collect()),
@@ -107,7 +108,7 @@ fn encode(lut: &Lut) -> exr::error::Result<Vec<u8>> {
         blocks: Blocks::ScanLines,
         line_order: LineOrder::Increasing,
     };
-    let channels = AnyChannels::sort(smallvec::smallvec![channel(0, "R"), channel(1, "G"), channel(2, "B")]);
+    let channels = AnyChannels::sort(CHANNELS.iter().enumerate().map(|(c, name)| channel(c, name)).collect());
     let image = Image::from_layer(Layer::new((s.width, s.height), attributes, encoding, channels));
     let mut bytes = Vec::new();
     image.write().non_parallel().to_buffered(Cursor::new(&mut bytes))?;
@@ -145,10 +146,12 @@ pub fn decode(bytes: &[u8]) -> Result<Lut, LutErrorKind> {
         ));
     }
     let mut planes = Vec::new();
-    for name in ["R", "G", "B"] {
-        let channel = layer.channel_data.list.iter().find(|c| c.name == *name).ok_or_else(|| {
-            LutErrorKind::Channels(format!("channel {name} is missing (a LUT has R, G, B)"))
-        })?;
+    let all = CHANNELS.join(", ");
+    for name in CHANNELS {
+        let channel =
+            layer.channel_data.list.iter().find(|c| c.name == *name).ok_or_else(|| {
+                LutErrorKind::Channels(format!("channel {name} is missing (a LUT has {all})"))
+            })?;
         let values: Vec<f32> = match (&channel.sample_data, spec.precision) {
             (FlatSamples::F16(v), Precision::Half) => v.iter().map(|x| x.to_f32()).collect(),
             (FlatSamples::F32(v), Precision::Float) => v.clone(),
@@ -166,21 +169,23 @@ pub fn decode(bytes: &[u8]) -> Result<Lut, LutErrorKind> {
         };
         planes.push(values);
     }
-    if let Some(extra) =
-        layer.channel_data.list.iter().find(|c| !["R", "G", "B"].iter().any(|n| c.name == **n))
-    {
+    if let Some(extra) = layer.channel_data.list.iter().find(|c| !CHANNELS.iter().any(|n| c.name == **n)) {
         return Err(LutErrorKind::Channels(format!(
-            "unexpected channel {} (a LUT has R, G, B only)",
+            "unexpected channel {} (a LUT has {all} only)",
             extra.name
         )));
     }
-    let texels: Vec<[f32; 3]> =
-        planes[0].iter().zip(&planes[1]).zip(&planes[2]).map(|((&r, &g), &b)| [r, g, b]).collect();
-    for (i, t) in texels.iter().enumerate() {
-        if let Some(c) = (0..3).find(|&c| !t[c].is_finite()) {
-            return Err(LutErrorKind::Texel { x: i % w, y: i / w, channel: ['R', 'G', 'B'][c], value: t[c] });
+    for (plane, name) in planes.iter().zip(CHANNELS) {
+        if let Some((i, &value)) = plane.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(LutErrorKind::Texel { x: i % w, y: i / w, channel: name.to_string(), value });
         }
     }
+    let texels = (0..w * h)
+        .map(|i| Polarised {
+            s: [planes[0][i], planes[1][i], planes[2][i]],
+            p: [planes[3][i], planes[4][i], planes[5][i]],
+        })
+        .collect();
     Ok(Lut { spec, texels })
 }
 
@@ -241,19 +246,25 @@ pub fn parse_header(text: &str) -> Result<LutSpec, LutErrorKind> {
     exact("format", FORMAT_NAME)?;
     let version: u32 = parse("version", get("version")?, "a whole number")?;
     let primaries = match version {
-        1 if map.contains_key("primaries") => {
-            return Err(key_error("primaries", "is not a key of format version 1 (Rec.709 only)"))
+        // The renderer carries s and p apart along a ray, which a mean cannot give back.
+        1 | 2 => {
+            return Err(key_error(
+                "version",
+                format!(
+                    "{version}: this file holds the mean of s and p only; format version \
+                     {FORMAT_VERSION} holds them apart: bake it again with thinfilm-bake"
+                ),
+            ))
         }
-        1 => Primaries::Rec709,
         FORMAT_VERSION => get("primaries")?.parse::<Primaries>().map_err(|m| key_error("primaries", m))?,
         _ => {
             return Err(key_error(
                 "version",
-                format!("{version} is not a version this reader knows (1 or {FORMAT_VERSION})"),
+                format!("{version} is not a version this reader knows ({FORMAT_VERSION})"),
             ))
         }
     };
-    exact("quantity", if version == 1 { QUANTITY_V1 } else { QUANTITY })?;
+    exact("quantity", QUANTITY)?;
     exact("sample_placement", PLACEMENT)?;
     exact("observer", OBSERVER)?;
     for (key, want) in [("wavelength_min_nm", LAMBDA_MIN_NM), ("wavelength_max_nm", LAMBDA_MAX_NM)] {

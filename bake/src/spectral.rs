@@ -1,7 +1,7 @@
 //! Spectral integration of film reflectance against the CIE observer under an illuminant, straight
 //! to linear RGB: Rec.709, or other primaries by `Spectrum::in_primaries` (MODEL.md, Eq. 10-11b).
 
-use crate::airy::{FilmAtAngle, FilmStack};
+use crate::airy::{FilmAtAngle, FilmStack, Polarised};
 use crate::cie::{cmf_xyz, Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
 use crate::colour::{delta_e_2000, rec709_to_xyz, xyz_to_lab, Primaries, REC709_PRIMARIES_XY};
 use glam::{DMat3, DVec3};
@@ -109,10 +109,15 @@ impl Spectrum {
     }
 
     pub fn film_rgb_at(&self, film: &FilmAtAngle, d_nm: f64) -> DVec3 {
-        self.samples
-            .iter()
-            .map(|s| s.rgb_weight * film.reflectance(d_nm, s.lambda_nm, s.bin_nm).unpolarised())
-            .sum()
+        self.film_rgb_polarised_at(film, d_nm).unpolarised()
+    }
+
+    /// The colour of the film's s and of its p reflectance: the direct spectral sum of each.
+    pub fn film_rgb_polarised_at(&self, film: &FilmAtAngle, d_nm: f64) -> Polarised<DVec3> {
+        self.samples.iter().fold(Polarised { s: DVec3::ZERO, p: DVec3::ZERO }, |sum, s| {
+            let r = film.reflectance(d_nm, s.lambda_nm, s.bin_nm);
+            Polarised { s: sum.s + s.rgb_weight * r.s, p: sum.p + s.rgb_weight * r.p }
+        })
     }
 
     /// CIELAB of a linear RGB colour in `primaries`, white = the perfect reflector under this illuminant.

@@ -6,7 +6,7 @@
 //! interpolation are bounded, so that a colour is within TAYLOR_TOLERANCE (per unit of the
 //! channel's absolute weight) of Eq. 8 summed exactly, as the direct sum is.
 
-use crate::airy::{FilmAtAngle, PhaseBin, TAYLOR_TOLERANCE};
+use crate::airy::{FilmAtAngle, PhaseBin, Polarised, TAYLOR_TOLERANCE};
 use crate::lut::LutSpec;
 use crate::spectral::Spectrum;
 use glam::DVec3;
@@ -21,10 +21,17 @@ pub const MAX_HARMONICS: usize = 128;
 /// larger one (a sharp fringe near grazing incidence) is summed directly.
 const MAX_COEFFICIENT_SUM: f64 = 64.0;
 
-/// The wavelength-free Fourier coefficients of one film at one angle, s and p together (Eq. 20).
+/// Unpolarised light: half s, half p.
+pub const UNPOLARISED: Polarised = Polarised { s: 0.5, p: 0.5 };
+/// s light alone, and p light alone: a polarised LUT's two halves.
+pub const ONLY_S: Polarised = Polarised { s: 1.0, p: 0.0 };
+pub const ONLY_P: Polarised = Polarised { s: 0.0, p: 1.0 };
+
+/// The wavelength-free Fourier coefficients of one film at one angle for light of given
+/// polarisation (Eq. 20).
 #[derive(Clone, Debug)]
 pub struct Harmonics {
-    /// (A0_s + A0_p) / 2, the incoherent reflectance (Eq. 7).
+    /// The incoherent reflectance (Eq. 7), (A0_s + A0_p) / 2 for unpolarised light.
     pub incoherent: f64,
     /// 4 pi n2 cos(theta_2): harmonic m of a film of thickness d is read at u = m phase_per_nm d.
     pub phase_per_nm: f64,
@@ -39,8 +46,15 @@ impl Harmonics {
     /// None for a film without a real phase (grazing incidence, evanescent film), or one whose
     /// series needs more than MAX_HARMONICS terms or a finer table than the transform holds.
     pub fn new(film: &FilmAtAngle) -> Option<Harmonics> {
+        Harmonics::of_light(film, UNPOLARISED)
+    }
+
+    /// The harmonics of light that is the fraction `light.s` s and `light.p` p polarised.
+    pub fn of_light(film: &FilmAtAngle, light: Polarised) -> Option<Harmonics> {
         let (phase_per_nm, s, p) = film.propagating()?;
         let ((b_s, q_s), (b_p, q_p)) = (s.fourier(), p.fourier());
+        // Eq. 20 with the weights of each polarisation (1/2 each for unpolarised light).
+        let (b_s, b_p) = (b_s * (2.0 * light.s), b_p * (2.0 * light.p));
         let (qs, qp) = (q_s.norm(), q_p.norm());
         // Eq. 21: the terms after the first M weigh at most |B| |q|^M / (1 - |q|) each polarisation.
         let tail = |m: i32| b_s.norm() * qs.powi(m) / (1.0 - qs) + b_p.norm() * qp.powi(m) / (1.0 - qp);
@@ -55,7 +69,7 @@ impl Harmonics {
             })
             .collect();
         let c_abs_sum: f64 = c.iter().map(|c| c.norm()).sum();
-        let incoherent = 0.5 * (s.incoherent() + p.incoherent());
+        let incoherent = light.s * s.incoherent() + light.p * p.incoherent();
         (c_abs_sum <= MAX_COEFFICIENT_SUM).then_some(Harmonics { incoherent, phase_per_nm, c, c_abs_sum })
     }
 
@@ -131,10 +145,12 @@ impl SpectralTransform {
 
     /// The direct sum's colour within its own bound (Eq. 20 where the film's harmonics allow,
     /// `Spectrum::film_rgb_at` elsewhere), for a transform built from `spectrum`.
-    pub fn film_rgb_or_sum(&self, spectrum: &Spectrum, film: &FilmAtAngle, d_nm: f64) -> DVec3 {
-        Harmonics::new(film)
-            .and_then(|h| self.film_rgb(&h, d_nm))
-            .unwrap_or_else(|| spectrum.film_rgb_at(film, d_nm))
+    pub fn film_rgb_or_sum(&self, spectrum: &Spectrum, film: &FilmAtAngle, d_nm: f64) -> Polarised<DVec3> {
+        let of = |light: Polarised| Harmonics::of_light(film, light).and_then(|h| self.film_rgb(&h, d_nm));
+        match (of(ONLY_S), of(ONLY_P)) {
+            (Some(s), Some(p)) => Polarised { s, p },
+            _ => spectrum.film_rgb_polarised_at(film, d_nm),
+        }
     }
 
     /// Largest u the table reaches.
@@ -210,9 +226,13 @@ const DIRECT_TEXEL_NS: f64 = 2.0e4;
 /// The harmonics of each row of a LUT of this spec, None where the row is summed directly: rows
 /// whose series is too long (Eq. 21), and those whose harmonics reach so far in u that extending
 /// the table for them would cost more than summing them directly (thick films at low angles).
-pub fn lut_rows(spec: &LutSpec, spectrum: &Spectrum) -> Vec<Option<Harmonics>> {
-    let mut rows: Vec<Option<Harmonics>> =
-        (0..spec.height).map(|row| Harmonics::new(&spec.stack.at(spec.cos_at(row)))).collect();
+pub fn lut_rows(spec: &LutSpec, spectrum: &Spectrum) -> Vec<Option<Polarised<Harmonics>>> {
+    let mut rows: Vec<Option<Polarised<Harmonics>>> = (0..spec.height)
+        .map(|row| {
+            let film = spec.stack.at(spec.cos_at(row));
+            Some(Polarised { s: Harmonics::of_light(&film, ONLY_S)?, p: Harmonics::of_light(&film, ONLY_P)? })
+        })
+        .collect();
     let (_, du) = table_layout(&bins(spectrum));
     let d_max = spec.thickness_nm.1;
     let width = spec.width as f64;
@@ -221,7 +241,9 @@ pub fn lut_rows(spec: &LutSpec, spectrum: &Spectrum) -> Vec<Option<Harmonics>> {
         let rows_cost: f64 = rows
             .iter()
             .map(|h| match h {
-                Some(h) if h.u_max(d_max) <= reach => width * h.c.len() as f64 * HARMONIC_NS,
+                Some(h) if u_max(h, d_max) <= reach => {
+                    width * (h.s.c.len() + h.p.c.len()) as f64 * HARMONIC_NS
+                }
                 _ => width * DIRECT_TEXEL_NS,
             })
             .sum();
@@ -230,12 +252,12 @@ pub fn lut_rows(spec: &LutSpec, spectrum: &Spectrum) -> Vec<Option<Harmonics>> {
     let reach = rows
         .iter()
         .flatten()
-        .map(|h| h.u_max(d_max))
+        .map(|h| u_max(h, d_max))
         .chain([0.0])
         .min_by(|a, b| cost(*a).total_cmp(&cost(*b)))
         .expect("at least the empty table");
     for h in &mut rows {
-        if h.as_ref().is_some_and(|h| h.u_max(d_max) > reach) {
+        if h.as_ref().is_some_and(|h| u_max(h, d_max) > reach) {
             *h = None;
         }
     }
@@ -243,8 +265,13 @@ pub fn lut_rows(spec: &LutSpec, spectrum: &Spectrum) -> Vec<Option<Harmonics>> {
 }
 
 /// The largest u that these rows read, over the spec's thickness range.
-pub fn u_max_of(rows: &[Option<Harmonics>], spec: &LutSpec) -> f64 {
-    rows.iter().flatten().map(|h| h.u_max(spec.thickness_nm.1)).fold(0.0, f64::max)
+pub fn u_max_of(rows: &[Option<Polarised<Harmonics>>], spec: &LutSpec) -> f64 {
+    rows.iter().flatten().map(|h| u_max(h, spec.thickness_nm.1)).fold(0.0, f64::max)
+}
+
+/// The largest u either polarisation's harmonics read at thickness `d_nm`.
+fn u_max(h: &Polarised<Harmonics>, d_nm: f64) -> f64 {
+    h.s.u_max(d_nm).max(h.p.u_max(d_nm))
 }
 
 /// sinc(x) = sin(x) / x and its first two derivatives, from x, cos x and sin x; Taylor series

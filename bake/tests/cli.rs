@@ -48,7 +48,7 @@ fn eval_with_a_lut_returns_what_the_renderer_samples() {
     let lut = read_lut(&path).unwrap();
     let out = bake_tool(&["eval", "--lut", path_str], "12.5 0.25\n1000 0.9\n");
     for (row, (d, c)) in numbers(&out).iter().zip([(12.5f32, 0.25f32), (1000.0, 0.9)]) {
-        assert_eq!(row[..], lut.sample(d, c).map(f64::from)[..]);
+        assert_eq!(row[..], lut.sample_unpolarised(d, c).map(f64::from)[..]);
     }
 }
 

@@ -17,6 +17,7 @@ use thinfilm_render::prepare::{Prepared, Settings, MAX_IMAGE_SIDE};
 use thinfilm_render::render::Renderer;
 use thinfilm_render::scene::Scene;
 use thinfilm_render::self_check;
+use thinfilm_render::trace::{Transport, MAX_REFLECTED_BOUNCES};
 
 #[derive(Parser)]
 #[command(
@@ -106,6 +107,16 @@ struct Args {
     /// What to write: beauty, thickness (micrometres) or reflectance (first film's RGB factor).
     #[arg(long, default_value = "beauty")]
     aov: Aov,
+    /// Real-time path: average s and p light at every film crossing instead of carrying them
+    /// apart (the first real-time model; for comparison and timing).
+    #[arg(long)]
+    unpolarised: bool,
+    /// Real-time path: how many times a reflected ray is reflected again at the first film it
+    /// meets (inside a bubble: its internal bounces) before the rest leaves whole; 1 is the
+    /// first real-time model (runtime/MODEL.md §10).
+    #[arg(long, value_name = "N", default_value_t = Transport::DEFAULT.reflected_bounces,
+        value_parser = clap::value_parser!(u32).range(1..=MAX_REFLECTED_BOUNCES as i64))]
+    reflected_bounces: u32,
     /// Benchmark: render the frames (--frames, default 100) without writing images, then print
     /// start-up times and one line of key=value results (median and p95 ms per frame, resident
     /// memory after the first tenth of the frames and at the end, ...).
@@ -148,6 +159,7 @@ pub fn run() -> Result<()> {
         lut_cache: lut_cache_dir(),
         primaries: args.primaries,
         env_primaries: args.env_primaries,
+        transport: Transport { polarised: !args.unpolarised, reflected_bounces: args.reflected_bounces },
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };
     let started = Instant::now();

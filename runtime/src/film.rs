@@ -5,7 +5,7 @@ use glam::Vec3;
 use thinfilm_bake::belcour::belcour_rgb;
 use thinfilm_bake::lut::Lut;
 pub use thinfilm_bake::method::{FilmMethod, CONSTANT_REFLECTANCE};
-use thinfilm_bake::{FilmStack, Spectrum};
+use thinfilm_bake::{FilmStack, Polarised, Spectrum};
 
 /// The films of a scene, one per distinct film index ("layer"), ready to shade.
 pub enum FilmShading<'a> {
@@ -20,18 +20,26 @@ pub enum FilmShading<'a> {
 }
 
 impl FilmShading<'_> {
-    /// Linear Rec.709 reflectance of film `layer` at thickness `d_nm` and cos(theta).
-    pub fn reflectance(&self, layer: u32, d_nm: f32, cos_theta: f32) -> Vec3 {
+    /// Linear RGB reflectance of film `layer` at thickness `d_nm` and cos(theta), for s and for
+    /// p light. Belcour and Barla's integration and the constant colour have one value for both.
+    pub fn reflectance(&self, layer: u32, d_nm: f32, cos_theta: f32) -> Polarised<Vec3> {
+        let both = |rgb: Vec3| Polarised { s: rgb, p: rgb };
         match self {
-            FilmShading::Lut(luts) => Vec3::from_array(luts[layer as usize].sample(d_nm, cos_theta)),
-            FilmShading::Spectral { stacks, spectrum } => {
-                spectrum.film_rgb(&stacks[layer as usize], d_nm as f64, cos_theta as f64).as_vec3()
-            }
+            FilmShading::Lut(luts) => luts[layer as usize].sample(d_nm, cos_theta).map(Vec3::from_array),
+            FilmShading::Spectral { stacks, spectrum } => spectrum
+                .film_rgb_polarised_at(&stacks[layer as usize].at(cos_theta as f64), d_nm as f64)
+                .map(|rgb| rgb.as_vec3()),
             FilmShading::Belcour(stacks) => {
-                belcour_rgb(&stacks[layer as usize], d_nm as f64, cos_theta as f64).as_vec3()
+                both(belcour_rgb(&stacks[layer as usize], d_nm as f64, cos_theta as f64).as_vec3())
             }
-            FilmShading::Constant(rgb) => *rgb,
+            FilmShading::Constant(rgb) => both(*rgb),
         }
+    }
+
+    /// The mean of s and p: what unpolarised light reflects.
+    pub fn unpolarised(&self, layer: u32, d_nm: f32, cos_theta: f32) -> Vec3 {
+        let r = self.reflectance(layer, d_nm, cos_theta);
+        0.5 * (r.s + r.p)
     }
 
     /// Whether shading needs the film's thickness (the constant colour does not).

@@ -95,7 +95,7 @@ impl Gpu {
         limit("LUT width", prepared.luts[0].spec.width as u64, max_2d)?;
         let spec = prepared.luts[0].spec;
         limit(
-            "LUT layers (distinct films)",
+            "LUT layers (two per distinct film)",
             lut_layers(prepared.luts.len(), spec.width, spec.height) as u64,
             limits.max_texture_array_layers as u64,
         )?;
@@ -261,6 +261,8 @@ pub fn shader_constants(prepared: &Prepared) -> Vec<(&'static str, f64)> {
     vec![
         ("FILM_METHOD", prepared.film.code() as f64),
         ("REFLECTION_TESTS", prepared.reflection_tests as u8 as f64),
+        ("POLARISED", prepared.transport.polarised as u8 as f64),
+        ("REFLECTED_BOUNCES", prepared.transport.reflected_bounces as f64),
     ]
 }
 
@@ -442,14 +444,14 @@ fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     texture
 }
 
-/// Layers of the LUT texture array: one per film, and never a count that a backend may create as
+/// Layers of the LUT texture array: two per film (its s and its p light), and never a count that a backend may create as
 /// anything but a 2D array. wgpu's GL backend cannot be told a texture's view dimension and
 /// guesses it from the layer count (wgpu-hal `gles::Texture::get_info_from_desc`; wgpu issues
 /// 2161, 4665, 7428): one layer makes a plain 2D texture, which the shader's `texture_2d_array`
 /// reads as zero (no film reflects), and a multiple of six on a square texture a cube map. The
 /// spare layer is never read.
 pub(crate) fn lut_layers(films: usize, width: usize, height: usize) -> u32 {
-    let layers = (films as u32).max(2);
+    let layers = 2 * films as u32;
     if width == height && layers.is_multiple_of(6) {
         layers + 1
     } else {
@@ -457,7 +459,7 @@ pub(crate) fn lut_layers(films: usize, width: usize, height: usize) -> u32 {
     }
 }
 
-/// All films' LUTs as layers of one texture array, in the file's precision (read with
+/// All films' LUTs as layers of one texture array, two a film, in the file's precision (read with
 /// `textureLoad`, so float LUTs need no filterable format).
 pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     let spec = prepared.luts[0].spec;
@@ -480,8 +482,12 @@ pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
     });
-    for (layer, lut) in prepared.luts.iter().enumerate() {
-        let rgba = lut.texels.iter().flat_map(|t| [t[0], t[1], t[2], 0.0]);
+    // Film i's s light in layer 2 i, its p light in layer 2 i + 1 (`lut_sample`).
+    let halves = prepared.luts.iter().flat_map(|lut| {
+        [lut.texels.iter().map(|t| t.s).collect(), lut.texels.iter().map(|t| t.p).collect::<Vec<_>>()]
+    });
+    for (layer, texels) in halves.enumerate() {
+        let rgba = texels.iter().flat_map(|t| [t[0], t[1], t[2], 0.0]);
         let bytes: Vec<u8> = match spec.precision {
             Precision::Half => {
                 bytemuck::cast_slice(&rgba.map(half::f16::from_f32).collect::<Vec<_>>()).to_vec()
@@ -516,7 +522,7 @@ mod tests {
         for films in 1..=40 {
             for (width, height) in [(1024, 256), (64, 64)] {
                 let layers = lut_layers(films, width, height);
-                assert!(layers as usize >= films.max(2), "{films} films: {layers} layers");
+                assert!(layers as usize >= 2 * films, "{films} films: {layers} layers");
                 let cube_compatible = width == height && layers.is_multiple_of(6);
                 assert!(!cube_compatible, "{films} films, {width}x{height}: {layers} layers");
             }

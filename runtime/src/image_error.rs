@@ -1,7 +1,8 @@
 //! How far a rendered frame is from the ground truth's frame of the same scene and rays, over the
 //! pixels where a bubble is: CIEDE2000 mean / p99 / max, split into the interior (the pixel
 //! centre's first film crossing at cos(theta) > `RIM_COS`) and the rim, and the bias of the mean
-//! luminance.
+//! luminance. Both are compared at a `Grid` of a frame's pixels: the real-time path renders the
+//! whole frame, with the footprint of its pixels, and the ground truth traces the grid alone.
 
 use crate::frame::Frame;
 use crate::prepare::Prepared;
@@ -46,13 +47,38 @@ pub struct ImageError {
     pub luminance_bias: f64,
 }
 
-/// cos(theta) of the first film crossing of each pixel's centre ray (row by row), `None` where
-/// that ray meets no bubble.
-pub fn first_crossing_cos(prepared: &Prepared) -> Vec<Option<f32>> {
+/// The pixels of a frame an error is measured at: the centre pixel of each `step` x `step` block.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Grid {
+    pub step: u32,
+}
+
+impl Grid {
+    /// Every pixel.
+    pub const ALL: Grid = Grid { step: 1 };
+
+    /// The grid's pixels of a `width` x `height` frame, row by row.
+    pub fn pixels(self, width: u32, height: u32) -> impl Iterator<Item = (u32, u32)> {
+        let at = move |i: u32| i * self.step + self.step / 2;
+        (0..height / self.step).flat_map(move |y| (0..width / self.step).map(move |x| (at(x), at(y))))
+    }
+
+    /// The grid's pixels of `frame`, as a frame of their own.
+    pub fn of(self, frame: &Frame) -> Frame {
+        let pixels = self
+            .pixels(frame.width, frame.height)
+            .map(|(x, y)| frame.pixels[(y * frame.width + x) as usize])
+            .collect();
+        Frame { width: frame.width / self.step, height: frame.height / self.step, pixels }
+    }
+}
+
+/// cos(theta) of the first film crossing of the centre ray of each pixel of `grid` (row by row),
+/// `None` where that ray meets no bubble.
+pub fn first_crossing_cos(prepared: &Prepared, grid: Grid) -> Vec<Option<f32>> {
     let view = &prepared.view;
     let centre = glam::Vec2::splat(0.5);
-    (0..view.height)
-        .flat_map(|y| (0..view.width).map(move |x| (x, y)))
+    grid.pixels(view.width, view.height)
         .map(|(x, y)| {
             let dir = view.ray(x, y, centre);
             let hit = prepared.bvh.next_crossing(&prepared.bubbles, view.origin, dir, 0.0)?;
@@ -63,7 +89,8 @@ pub fn first_crossing_cos(prepared: &Prepared) -> Vec<Option<f32>> {
         .collect()
 }
 
-/// `frame` against `truth` (same size, both in `primaries`), over the pixels `first_cos` marks as
+/// `frame` against `truth` (same size, both in `primaries`, both a grid's pixels or whole frames),
+/// over the pixels `first_cos` marks as
 /// bubble pixels. Colours are compared in CIELAB with the D65 white at radiance `white` (RGB
 /// (white, white, white) is L* = 100), as the film's error is (bake/MODEL.md, Eq. 12, 13).
 pub fn image_error(

@@ -18,6 +18,7 @@ pub mod image_scenes;
 pub mod layout;
 pub mod metadata;
 pub mod noise;
+pub mod polarisation;
 pub mod prepare;
 pub mod render;
 pub mod scene;

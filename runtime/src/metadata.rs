@@ -21,11 +21,11 @@ pub struct Inputs {
 }
 
 /// The settings text of the frame at `time` seconds: renderer version, inputs, film method,
-/// primaries, size, samples, time, and each LUT's own header (keys prefixed `lutN.`). Only ASCII,
+/// primaries, size, samples, time, the real-time transport, and each LUT's own header (keys prefixed `lutN.`). Only ASCII,
 /// other characters written as `\u{..}` escapes, as EXR text attributes hold bytes.
 pub fn frame_settings(inputs: &Inputs, prepared: &Prepared, time: f32) -> String {
     let view = &prepared.view;
-    let entries: [(&str, String); 10] = [
+    let entries: [(&str, String); 12] = [
         ("renderer", concat!("thinfilm-render ", env!("CARGO_PKG_VERSION")).into()),
         ("scene", inputs.scene.clone()),
         ("environment", inputs.environment.clone()),
@@ -36,6 +36,8 @@ pub fn frame_settings(inputs: &Inputs, prepared: &Prepared, time: f32) -> String
         ("height", view.height.to_string()),
         ("samples", prepared.samples.to_string()),
         ("time_s", time.to_string()),
+        ("polarised", prepared.transport.polarised.to_string()),
+        ("reflected_bounces", prepared.transport.reflected_bounces.to_string()),
     ];
     let mut text: String = entries.iter().map(|(key, value)| format!("{key} = {value}\n")).collect();
     if prepared.film == FilmMethod::Lut {

@@ -10,9 +10,11 @@ use crate::frame::Aov;
 use crate::layout::{BubbleData, Params};
 use crate::scene::Scene;
 use crate::tiles::Tiles;
+use crate::trace::{Transport, MAX_REFLECTED_BOUNCES};
 use std::path::PathBuf;
 use thinfilm_bake::lut::{Lut, LutSpec};
 use thinfilm_bake::lut_file::{self, LutError};
+use thinfilm_bake::Polarised;
 use thinfilm_bake::{progress, sizing, FilmStack, Illuminant, Primaries, Spectrum};
 
 /// The soap-film LUT committed in `luts/`, built into the binary so that no file is needed.
@@ -34,6 +36,8 @@ pub struct Settings {
     pub primaries: Primaries,
     /// The primaries environment files are read in (converted to `primaries` at load).
     pub env_primaries: Primaries,
+    /// The real-time path's transport (the ground truth ignores it).
+    pub transport: Transport,
 }
 
 /// Work a scene does not need, skipped (all on by default; off only to measure each gain).
@@ -64,6 +68,7 @@ impl Settings {
             skips: Skips::default(),
             primaries: Primaries::Rec709,
             env_primaries: Primaries::Rec709,
+            transport: Transport::DEFAULT,
         }
     }
 }
@@ -111,6 +116,7 @@ pub struct Prepared {
     pub spectrum: Option<Spectrum>,
     /// The RGB space of the films, the environment and so the frame.
     pub primaries: Primaries,
+    pub transport: Transport,
 }
 
 impl Prepared {
@@ -141,7 +147,7 @@ impl Prepared {
         // The shader binds a LUT texture whatever the method; a 2x2 placeholder costs nothing.
         let placeholder = || {
             let spec = LutSpec { width: 2, height: 2, ..LutSpec::soap_default() };
-            vec![Lut { spec, texels: vec![[0.0; 3]; 4] }]
+            vec![Lut { spec, texels: vec![Polarised { s: [0.0; 3], p: [0.0; 3] }; 4] }]
         };
         let luts = match settings.film {
             FilmMethod::Lut => film_luts(scene, &stacks, settings, max_texture_side)?,
@@ -162,6 +168,7 @@ impl Prepared {
             stacks,
             spectrum,
             primaries: settings.primaries,
+            transport: settings.transport,
         })
     }
 
@@ -240,6 +247,10 @@ fn check(scene: &Scene, settings: &Settings) -> Result<(), PrepareError> {
              Rec.709); use another film method or --primaries rec709",
             settings.primaries
         ));
+    }
+    let bounces = settings.transport.reflected_bounces;
+    if !(1..=MAX_REFLECTED_BOUNCES).contains(&bounces) {
+        return bad(format!("--reflected-bounces {bounces}: expected 1..={MAX_REFLECTED_BOUNCES}"));
     }
     if scene.bubbles.len() > MAX_BUBBLES {
         return bad(format!("{} bubbles: at most {MAX_BUBBLES} per scene", scene.bubbles.len()));

@@ -10,11 +10,51 @@ use crate::film::FilmShading;
 use crate::frame::Aov;
 use crate::layout::BubbleData;
 use crate::noise::{thickness_nm, NoiseFilm};
+use crate::polarisation::Weight;
 use glam::Vec3;
+use thinfilm_bake::Polarised;
 
 /// Film crossings followed along one ray, front to back; beyond this a ray goes on unshaded
 /// (it would take 16 bubbles in a row).
 pub const MAX_CROSSINGS: u32 = 32;
+
+/// Below this |dir x normal| a crossing is taken as normal incidence, where s and p are one.
+const S_AXIS_MIN: f32 = 1e-6;
+
+/// How far along a ray that leaves a film its own film is not met again (rounding would find it
+/// at t ~ 0); twin of `self_offset`.
+fn self_offset(b: &BubbleData) -> f32 {
+    1e-4 * b.radius
+}
+
+/// Most reflected bounces a run may ask for: past this the weight left is below any colour's
+/// resolution except at the very rim, and each bounce costs a crossing.
+pub const MAX_REFLECTED_BOUNCES: u32 = 16;
+
+/// A reflected ray whose weight has fallen below this in every channel and polarisation is not
+/// reflected again: what is left leaves whole, as after the last bounce. The cut is far below
+/// what an 8-bit display resolves, and spares the interior, where R ~ 0.05, every bounce after
+/// the second or third; only rays near the rim, where R -> 1, take them all. Twin of
+/// `REFLECTED_CUT`.
+pub const REFLECTED_CUT: f32 = 1e-4;
+
+/// The real-time path's shortcuts that can be turned off (runtime/MODEL.md §10); each is a
+/// pipeline constant on the GPU (`POLARISED`, `REFLECTED_BOUNCES`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Transport {
+    /// s and p carried apart along each ray (Eq. M1-M3); false averages them at every crossing.
+    pub polarised: bool,
+    /// How many times a reflected ray is reflected again at the first film it meets before what
+    /// is left leaves whole in its direction (Eq. M4); 1 reflects the environment only.
+    pub reflected_bounces: u32,
+}
+
+impl Transport {
+    /// The one-bounce, unpolarised transport of the first real-time path.
+    pub const SIMPLE: Transport = Transport { polarised: false, reflected_bounces: 1 };
+    /// What the renderer draws with unless told otherwise.
+    pub const DEFAULT: Transport = Transport { polarised: true, reflected_bounces: 3 };
+}
 
 /// Everything the tracer reads, for one frame.
 pub struct Tracer<'a> {
@@ -28,6 +68,7 @@ pub struct Tracer<'a> {
     pub reflection_tests: bool,
     pub env: &'a EnvMap,
     pub film: &'a FilmShading<'a>,
+    pub transport: Transport,
 }
 
 /// A film crossing, shaded.
@@ -35,9 +76,21 @@ struct Shaded {
     point: Vec3,
     reflected: Vec3,
     thickness_nm: f32,
-    reflectance: Vec3,
+    reflectance: Polarised<Vec3>,
+    /// The unit normal of the plane of incidence (zero at normal incidence).
+    s_axis: Vec3,
     /// The reflected cone's half-width grows by this over a curved film (ray-cone widening).
     spread_gain: f32,
+}
+
+impl Shaded {
+    /// The weights of the reflected and of the transmitted light, for the weight `w` of the ray
+    /// that met the film.
+    fn split(&self, w: Weight) -> (Weight, Weight) {
+        let w = w.turned(self.s_axis);
+        let r = self.reflectance;
+        (w.times(r), w.times(Polarised { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p }))
+    }
 }
 
 impl Tracer<'_> {
@@ -55,9 +108,22 @@ impl Tracer<'_> {
         let cos_theta = dir.dot(normal).abs().min(1.0);
         let film = NoiseFilm::from(b);
         let d_nm = if self.film.needs_thickness() { thickness_nm(normal, &film, self.time) } else { 0.0 };
-        let reflectance = self.film.reflectance(b.film_layer, d_nm, cos_theta);
+        let mut reflectance = self.film.reflectance(b.film_layer, d_nm, cos_theta);
+        if !self.transport.polarised {
+            let mean = 0.5 * (reflectance.s + reflectance.p);
+            reflectance = Polarised { s: mean, p: mean };
+        }
         let reflected = dir - normal * (2.0 * dir.dot(normal));
-        Shaded { point, reflected, thickness_nm: d_nm, reflectance, spread_gain: 2.0 * footprint / b.radius }
+        let s_axis = dir.cross(normal);
+        let s_axis = if s_axis.length() > S_AXIS_MIN { s_axis.normalize() } else { Vec3::ZERO };
+        Shaded {
+            point,
+            reflected,
+            thickness_nm: d_nm,
+            reflectance,
+            s_axis,
+            spread_gain: 2.0 * footprint / b.radius,
+        }
     }
 
     /// Twin of `next_crossing`.
@@ -74,20 +140,52 @@ impl Tracer<'_> {
         (t > t_min).then_some(Crossing { t, bubble: from_bubble })
     }
 
-    /// Radiance along a reflected ray: its crossings reflect the environment only (one bounce);
-    /// twin of `trace_reflected`.
-    fn trace_reflected(&self, origin: Vec3, dir: Vec3, spread: f32, t_start: f32, from_bubble: u32) -> Vec3 {
+    /// What the camera sees, with weight `w`, along a ray that goes on through the films it meets
+    /// beyond `t_min`, each of them reflecting the environment only; twin of `trace_on`.
+    fn trace_on(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        spread: f32,
+        t_start: f32,
+        from_bubble: u32,
+        w: Weight,
+    ) -> Vec3 {
         let mut radiance = Vec3::ZERO;
-        let mut throughput = Vec3::ONE;
+        let mut w = w;
         let mut t_min = t_start;
         for _ in 0..MAX_CROSSINGS {
             let Some(hit) = self.reflected_crossing(origin, dir, t_min, from_bubble) else { break };
             let s = self.shade(origin, dir, hit, spread * hit.t);
-            radiance += throughput * s.reflectance * self.env(s.reflected, spread + s.spread_gain);
-            throughput *= Vec3::ONE - s.reflectance;
+            let (reflected, transmitted) = s.split(w);
+            radiance += reflected.of(self.env(s.reflected, spread + s.spread_gain));
+            w = transmitted;
             t_min = hit.t;
         }
-        radiance + throughput * self.env(dir, spread)
+        radiance + w.of(self.env(dir, spread))
+    }
+
+    /// What the camera sees, with weight `w`, along a reflected ray (Eq. M4): at the first film
+    /// it meets, the light it passes goes on (`trace_on`) and the light it reflects is followed
+    /// again, `reflected_bounces` times; what is left then leaves whole in its direction. Inside
+    /// one bubble this is the chord series of its internal bounces. Twin of `trace_reflected`.
+    fn trace_reflected(&self, origin: Vec3, dir: Vec3, spread: f32, from_bubble: u32, w: Weight) -> Vec3 {
+        let (mut origin, mut dir, mut spread, mut from_bubble, mut w) = (origin, dir, spread, from_bubble, w);
+        let mut radiance = Vec3::ZERO;
+        for _ in 0..self.transport.reflected_bounces {
+            if w.s.max(w.p).max_element() < REFLECTED_CUT {
+                break;
+            }
+            let offset = self_offset(&self.bubbles[from_bubble as usize]);
+            let Some(hit) = self.reflected_crossing(origin, dir, offset, from_bubble) else { break };
+            let s = self.shade(origin, dir, hit, spread * hit.t);
+            let (reflected, transmitted) = s.split(w);
+            let after = self_offset(&self.bubbles[hit.bubble as usize]);
+            radiance += self.trace_on(s.point, dir, spread, after, hit.bubble, transmitted);
+            (origin, dir, spread, from_bubble, w) =
+                (s.point, s.reflected, spread + s.spread_gain, hit.bubble, reflected);
+        }
+        radiance + w.of(self.env(dir, spread))
     }
 
     /// Beauty radiance, and the first crossing's thickness and reflectance; twin of `trace_primary`.
@@ -95,21 +193,20 @@ impl Tracer<'_> {
         let origin = self.view.origin;
         let spread = self.view.pixel_angle();
         let mut radiance = Vec3::ZERO;
-        let mut throughput = Vec3::ONE;
+        let mut w = Weight::DETECTOR;
         let mut first: Option<(f32, Vec3)> = None;
         let mut t_min = 0.0;
         for _ in 0..MAX_CROSSINGS {
             let Some(hit) = self.next_crossing(origin, dir, t_min) else { break };
             let s = self.shade(origin, dir, hit, spread * hit.t);
-            first.get_or_insert((s.thickness_nm, s.reflectance));
-            let self_offset = 1e-4 * self.bubbles[hit.bubble as usize].radius;
-            let incoming =
-                self.trace_reflected(s.point, s.reflected, spread + s.spread_gain, self_offset, hit.bubble);
-            radiance += throughput * s.reflectance * incoming;
-            throughput *= Vec3::ONE - s.reflectance;
+            first.get_or_insert((s.thickness_nm, 0.5 * (s.reflectance.s + s.reflectance.p)));
+            let (reflected, transmitted) = s.split(w);
+            radiance +=
+                self.trace_reflected(s.point, s.reflected, spread + s.spread_gain, hit.bubble, reflected);
+            w = transmitted;
             t_min = hit.t;
         }
-        radiance += throughput * self.env(dir, spread);
+        radiance += w.of(self.env(dir, spread));
         let (d_nm, reflectance) = first.unwrap_or((0.0, Vec3::ZERO));
         (radiance, d_nm, reflectance)
     }

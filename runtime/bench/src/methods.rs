@@ -78,7 +78,7 @@ fn cpu_ns_per_eval(film: &FilmShading, points: &[[f32; 2]]) -> f64 {
         (0..3)
             .map(|_| {
                 let started = Instant::now();
-                let sum: f32 = points.iter().map(|p| film.reflectance(0, p[0], p[1]).x).sum();
+                let sum: f32 = points.iter().map(|p| film.unpolarised(0, p[0], p[1]).x).sum();
                 std::hint::black_box(sum);
                 elapsed_ms(started) * 1e6 / points.len() as f64
             })

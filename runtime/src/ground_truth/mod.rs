@@ -14,12 +14,14 @@ pub mod stokes;
 use crate::camera::{sample_offset, View};
 use crate::env::EnvMap;
 use crate::film::FilmMethod;
-use crate::frame::Aov;
+use crate::frame::{Aov, Frame};
+use crate::image_error::Grid;
 use crate::layout::BubbleData;
 use crate::noise::{thickness_nm, NoiseFilm};
 use crate::prepare::Prepared;
 use glam::DVec3;
 use num_complex::Complex64;
+use rayon::prelude::*;
 use stokes::{Diattenuator, Rotation, Row, DETECTOR};
 use thinfilm_bake::{FilmStack, Polarised, Spectrum};
 
@@ -112,6 +114,14 @@ impl<'a> GroundTruth<'a> {
             .map(|s| self.trace(origin, view.ray(x, y, sample_offset(s)).as_dvec3()).radiance)
             .sum();
         sum / samples as f64
+    }
+
+    /// The pixels of `grid` of the frame `view` draws, as a frame of their own (rows in parallel).
+    pub fn grid_frame(&self, view: &View, samples: u32, grid: Grid) -> Frame {
+        let pixels: Vec<(u32, u32)> = grid.pixels(view.width, view.height).collect();
+        let pixels =
+            pixels.par_iter().map(|&(x, y)| self.pixel(view, samples, x, y).as_vec3().to_array()).collect();
+        Frame { width: view.width / grid.step, height: view.height / grid.step, pixels }
     }
 
     /// Everything that reaches `origin` against direction `dir`.
