@@ -273,6 +273,36 @@ fn rendering_is_deterministic() {
     assert!(render_on_cpu(&scene, &s, 2.0) == render_on_cpu(&scene, &s, 2.0), "CPU frames differ");
 }
 
+/// Renderers that take what an earlier one on the device built (as the render takes the start-up
+/// self-check's pipeline and textures) draw exactly what renderers built anew draw, whether the
+/// scene matches the earlier one's (all reused) or differs in its environment or film method (whose
+/// textures or pipeline constants then differ and are built anew).
+#[test]
+fn a_renderer_reusing_what_another_built_draws_what_one_built_anew_draws() {
+    use thinfilm_render::gpu::GpuRenderer;
+    use thinfilm_render::prepare::Prepared;
+    use thinfilm_render::reuse::Reuse;
+    let gpu = thinfilm_tests::gpu();
+    let s = settings(64, 36, 1, FilmMethod::Lut, Aov::Beauty);
+    let rgb3 = Settings { film: FilmMethod::Rgb3, ..s.clone() };
+    let mut reuse = Reuse::default();
+    let mut reused_ms = Vec::new();
+    for (scene, s) in [
+        (Scene::builtin(), &s),
+        (Scene::builtin(), &s),
+        (in_the_sky(Scene::builtin()), &s),
+        (Scene::builtin(), &rgb3),
+    ] {
+        let prepared = Prepared::new(&scene, s).unwrap();
+        let reusing = GpuRenderer::reusing(gpu, &prepared, &mut reuse).unwrap().render(0.5).unwrap();
+        let anew = GpuRenderer::new(gpu, &prepared).unwrap().render(0.5).unwrap();
+        assert!(reusing == anew, "{:?} in {:?}: the frames differ", s.film, scene.environment.source);
+        reused_ms.push(reuse.reused_ms());
+    }
+    assert_eq!(reused_ms[0], 0.0, "nothing to reuse at first");
+    assert!(reused_ms[1] > 0.0, "the same scene again reuses what was built: {reused_ms:?}");
+}
+
 /// A uniform sky of 0.5 with a sun of 10^5 covering a few texels, as an EXR file.
 fn sun_sky(dir: &std::path::Path) -> EnvSource {
     let path = dir.join("sun.hdr");

@@ -15,6 +15,7 @@ use thinfilm_render::gpu::Gpu;
 use thinfilm_render::metadata::{frame_settings, Inputs};
 use thinfilm_render::prepare::{Prepared, Settings, MAX_IMAGE_SIDE};
 use thinfilm_render::render::Renderer;
+use thinfilm_render::reuse::Reuse;
 use thinfilm_render::scene::Scene;
 use thinfilm_render::self_check;
 
@@ -151,8 +152,9 @@ pub fn run() -> Result<()> {
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };
     let started = Instant::now();
+    let mut reuse = Reuse::default();
     let (gpu, self_check) = match open_device(&args)? {
-        Some(gpu) if !args.no_self_check => self_checked(gpu, args.backend)?,
+        Some(gpu) if !args.no_self_check => self_checked(gpu, args.backend, &mut reuse)?,
         gpu => (gpu, None),
     };
     let self_check_ms = self_check.as_ref().map_or(0.0, |c| c.ms);
@@ -163,14 +165,20 @@ pub fn run() -> Result<()> {
     let max_texture_side = gpu.as_ref().map_or(MAX_IMAGE_SIDE, Gpu::max_texture_side);
     let prepared = Prepared::with_texture_limit(&scene, &settings, max_texture_side)?;
     let scene_ms = elapsed_ms(started) - device_ms - self_check_ms;
-    let mut renderer = Renderer::new(gpu.as_ref(), &prepared)?;
+    let mut renderer = Renderer::new(gpu.as_ref(), &prepared, &mut reuse)?;
+    let reused_ms = reuse.reused_ms();
+    // What the check built and the render does not use is freed.
+    drop(reuse);
     let pipeline_ms = elapsed_ms(started) - device_ms - self_check_ms - scene_ms;
     let device = gpu.as_ref().map_or_else(|| "CPU".to_string(), Gpu::describe);
     if args.bench {
         eprintln!(
             "startup: device {device_ms:.1} ms, self-check {}, scene {scene_ms:.1} ms (environment \
              prefilter, LUTs), pipeline and uploads {pipeline_ms:.1} ms",
-            self_check.map_or_else(|| "off".to_string(), |c| format!("{:.1} ms ({c})", c.ms))
+            self_check.map_or_else(
+                || "off".to_string(),
+                |c| format!("{:.1} ms ({c}; {reused_ms:.1} ms of it built what the render reuses)", c.ms)
+            )
         );
         let backend = gpu.as_ref().map_or_else(|| "cpu".to_string(), |g| g.info.backend.to_string());
         let device = format!("backend={backend} adapter=\"{device}\"");
@@ -264,8 +272,12 @@ fn open_device(args: &Args) -> Result<Option<Gpu>> {
 
 /// `gpu` if it passes the start-up self-check, and what the check measured. Where it fails, `auto`
 /// renders on the CPU with a notice; a backend that asked for a GPU fails with the message.
-fn self_checked(gpu: Gpu, backend: Backend) -> Result<(Option<Gpu>, Option<self_check::SelfCheck>)> {
-    match self_check::run(&gpu) {
+fn self_checked(
+    gpu: Gpu,
+    backend: Backend,
+    reuse: &mut Reuse,
+) -> Result<(Option<Gpu>, Option<self_check::SelfCheck>)> {
+    match self_check::run(&gpu, reuse) {
         Ok(check) => Ok((Some(gpu), Some(check))),
         Err(e) if backend == Backend::Auto => {
             eprintln!("thinfilm-render: {e}; rendering on the CPU");

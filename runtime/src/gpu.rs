@@ -5,6 +5,7 @@
 use crate::frame::Frame;
 use crate::layout::{Params, SpectralSampleData};
 use crate::prepare::Prepared;
+use crate::reuse::Reuse;
 use bytemuck::Zeroable;
 use std::sync::mpsc;
 use thinfilm_bake::lut::Precision;
@@ -146,6 +147,20 @@ impl<'g> GpuRenderer<'g> {
     /// Uploads everything a frame reads and builds the pipelines, once: a frame then only writes
     /// the time and dispatches.
     pub fn new(gpu: &'g Gpu, prepared: &Prepared) -> Result<Self, GpuError> {
+        GpuRenderer::build(gpu, prepared, &mut Reuse::nothing())
+    }
+
+    /// As `new`, taking from `reuse` the pipelines and textures an earlier renderer on this device
+    /// built that this one would build alike, and leaving there what this one builds.
+    pub fn reusing(gpu: &'g Gpu, prepared: &Prepared, reuse: &mut Reuse) -> Result<Self, GpuError> {
+        let renderer = GpuRenderer::build(gpu, prepared, reuse.on(&gpu.device));
+        if renderer.is_err() {
+            reuse.clear();
+        }
+        renderer
+    }
+
+    fn build(gpu: &'g Gpu, prepared: &Prepared, reuse: &mut Reuse) -> Result<Self, GpuError> {
         gpu.check_limits(prepared)?;
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -170,10 +185,10 @@ impl<'g> GpuRenderer<'g> {
         };
         let spectral =
             buffer(device, "spectral", bytemuck::cast_slice(&spectral), wgpu::BufferUsages::STORAGE);
-        let env = upload_env(gpu, prepared);
+        let env = reuse.env(&prepared.env.levels, || upload_env(gpu, prepared));
         let env_view = env.create_view(&Default::default());
         let env_sampler = env_sampler(device);
-        let lut = upload_luts(gpu, prepared);
+        let lut = reuse.luts(&prepared.luts, || upload_luts(gpu, prepared));
         let lut_view = lut.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
@@ -185,7 +200,7 @@ impl<'g> GpuRenderer<'g> {
         let (output, readback) = output_and_readback(device, "output", size);
         let mut constants = shader_constants(prepared);
         constants.push(("OUTPUT_WORDS", words as f64));
-        let layout = trace_layout(device);
+        let layout = reuse.layout(|| trace_layout(device));
         let mut passes = Vec::new();
         for (entry_point, tiles) in
             [("background", &prepared.tiles.uncovered), ("bubbles_covered", &prepared.tiles.covered)]
@@ -193,7 +208,9 @@ impl<'g> GpuRenderer<'g> {
             if tiles.is_empty() {
                 continue;
             }
-            let pipeline = compute_pipeline(device, SHADER_SOURCE, entry_point, &constants, Some(&layout.1));
+            let pipeline = reuse.pipeline(entry_point, &constants, || {
+                compute_pipeline(device, SHADER_SOURCE, entry_point, &constants, Some(&layout.1))
+            });
             let n = tiles.len() as u32;
             let tiles = buffer(device, "tiles", bytemuck::cast_slice(tiles), storage);
             let groups = [n.min(MAX_GROUPS_X), n.div_ceil(MAX_GROUPS_X)];

@@ -20,6 +20,7 @@ pub mod metadata;
 pub mod noise;
 pub mod prepare;
 pub mod render;
+pub mod reuse;
 pub mod scene;
 pub mod self_check;
 pub mod tiles;

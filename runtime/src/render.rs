@@ -4,6 +4,7 @@ use crate::frame::Frame;
 use crate::gpu::{Gpu, GpuError, GpuRenderer};
 use crate::ground_truth::GroundTruth;
 use crate::prepare::Prepared;
+use crate::reuse::Reuse;
 use crate::tiles::TILE;
 use crate::trace::Tracer;
 use rayon::prelude::*;
@@ -66,9 +67,11 @@ pub enum Renderer<'g> {
 }
 
 impl<'g> Renderer<'g> {
-    pub fn new(gpu: Option<&'g Gpu>, prepared: &Prepared) -> Result<Self, GpuError> {
+    /// A renderer for `prepared` on `gpu` (the CPU if none), taking from `reuse` what an earlier
+    /// renderer on that device built alike (the start-up self-check's pipeline and textures).
+    pub fn new(gpu: Option<&'g Gpu>, prepared: &Prepared, reuse: &mut Reuse) -> Result<Self, GpuError> {
         match gpu {
-            Some(gpu) => Ok(Renderer::Gpu(Box::new(GpuRenderer::new(gpu, prepared)?))),
+            Some(gpu) => Ok(Renderer::Gpu(Box::new(GpuRenderer::reusing(gpu, prepared, reuse)?))),
             None => Ok(Renderer::Cpu),
         }
     }

@@ -10,6 +10,7 @@ use crate::frame::{srgb_encode, tone_map, Aov, Frame};
 use crate::gpu::{Gpu, GpuError, GpuRenderer};
 use crate::prepare::{PrepareError, Prepared, Settings, Skips};
 use crate::render::render_cpu;
+use crate::reuse::Reuse;
 use crate::scene::Scene;
 use std::time::Instant;
 use thinfilm_bake::measure::elapsed_ms;
@@ -80,8 +81,8 @@ fn scene() -> Scene {
 }
 
 /// Renders the fixed scene on `gpu` and on the CPU and compares them; `Mismatch` when the adapter
-/// is out of bounds.
-pub fn run(gpu: &Gpu) -> Result<SelfCheck, SelfCheckError> {
+/// is out of bounds. What the check built on `gpu` is left in `reuse` for the render after it.
+pub fn run(gpu: &Gpu, reuse: &mut Reuse) -> Result<SelfCheck, SelfCheckError> {
     let started = Instant::now();
     let perturb = match std::env::var(PERTURB_VAR) {
         Ok(value) => value.parse::<f32>().map_err(|_| SelfCheckError::Perturb { value })?,
@@ -94,12 +95,18 @@ pub fn run(gpu: &Gpu) -> Result<SelfCheck, SelfCheckError> {
         ..Settings::new(WIDTH, HEIGHT, 1, FilmMethod::Lut, Aov::Beauty)
     };
     let prepared = Prepared::new(&scene(), &settings)?;
-    let gpu_error = |source| SelfCheckError::Gpu { adapter: gpu.describe(), source };
-    let mut on_gpu = GpuRenderer::new(gpu, &prepared).and_then(|mut r| r.render(0.0)).map_err(gpu_error)?;
+    // The CPU reference is traced while the pipeline compiles and the GPU renders (a software
+    // adapter's compiler runs on one core).
+    let (on_gpu, on_cpu) = std::thread::scope(|scope| {
+        let on_cpu = scope.spawn(|| render_cpu(&prepared, 0.0));
+        let on_gpu = GpuRenderer::reusing(gpu, &prepared, reuse).and_then(|mut r| r.render(0.0));
+        (on_gpu, on_cpu.join().expect("the CPU path does not panic"))
+    });
+    let mut on_gpu = on_gpu.map_err(|source| SelfCheckError::Gpu { adapter: gpu.describe(), source })?;
     for pixel in &mut on_gpu.pixels {
         *pixel = pixel.map(|c| c + perturb);
     }
-    let differences = display_differences(&on_gpu, &render_cpu(&prepared, 0.0));
+    let differences = display_differences(&on_gpu, &on_cpu);
     let n = differences.len() as f32;
     let check = SelfCheck {
         mean_difference: differences.iter().sum::<f32>() / n,
