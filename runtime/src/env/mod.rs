@@ -110,9 +110,29 @@ pub enum EnvError {
     BadOption { name: &'static str, value: f32, reason: &'static str },
 }
 
-/// Decodes, validates and prefilters an environment, once, before rendering starts.
+/// Decodes, validates and prefilters an environment, once, before rendering starts. The last
+/// built-in one (city, sky or a colour: a function of the source and the options alone) is kept:
+/// the start-up self-check prefilters the city map, and the built-in scene's render then takes the
+/// same pyramid instead of filtering it again. A file is read every time (it may change).
 pub fn load(source: &EnvSource, options: &EnvOptions) -> Result<EnvMap, EnvError> {
     validate_options(options)?;
+    if matches!(source, EnvSource::File { .. }) {
+        return prefiltered(source, options);
+    }
+    type Last = Option<(EnvSource, EnvOptions, EnvMap)>;
+    static LAST: std::sync::Mutex<Last> = std::sync::Mutex::new(None);
+    // Not held while filtering, so that loads on other threads do not wait on this one.
+    let last = || LAST.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((_, _, env)) = last().as_ref().filter(|(s, o, _)| s == source && o == options) {
+        return Ok(env.clone());
+    }
+    let env = prefiltered(source, options)?;
+    *last() = Some((source.clone(), *options, env.clone()));
+    Ok(env)
+}
+
+/// `load` without keeping anything.
+fn prefiltered(source: &EnvSource, options: &EnvOptions) -> Result<EnvMap, EnvError> {
     let base = match source {
         EnvSource::City => city_level(),
         EnvSource::Sky => sky_level(),

@@ -346,6 +346,38 @@ fn the_built_in_city_map_is_the_file_in_the_repository() {
     assert_eq!(built_in.levels, from_file.levels);
 }
 
+/// The built-in environment `load` keeps is what filtering it anew gives, for its own source and
+/// options only; a file is read again each time, so a changed file is seen.
+#[test]
+fn a_kept_environment_is_the_one_asked_for_and_files_are_read_again() {
+    let same = |a: &EnvMap, b: &EnvMap| {
+        a.levels == b.levels
+            && (a.scale, a.rotation_cos_sin, a.first_level, a.texel_angle)
+                == (b.scale, b.rotation_cos_sin, b.first_level, b.texel_angle)
+    };
+    let plain = EnvOptions::default();
+    let turned = EnvOptions { rotation_deg: 90.0, intensity: 2.0, ..plain };
+    let rec2020 = EnvOptions { working_primaries: thinfilm_bake::Primaries::Rec2020, ..plain };
+    for (source, options) in [
+        (EnvSource::City, plain),
+        (EnvSource::City, plain),
+        (EnvSource::City, turned),
+        (EnvSource::City, rec2020),
+        (EnvSource::Sky, plain),
+        (EnvSource::Color([0.5, 1.0, 2.0]), turned),
+    ] {
+        let loaded = load(&source, &options).unwrap();
+        assert!(same(&loaded, &prefiltered(&source, &options).unwrap()), "{source:?} {options:?}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("changing.exr");
+    write_exr(&path, 4, 2, |_, _| [1.0; 3]);
+    let first = load(&file(&path, Mapping::Equirect), &plain).unwrap();
+    write_exr(&path, 4, 2, |_, _| [2.0; 3]);
+    let second = load(&file(&path, Mapping::Equirect), &plain).unwrap();
+    assert!(!same(&first, &second), "the file's new texels are read");
+}
+
 #[test]
 fn sources_and_mappings_parse() {
     assert_eq!("sky".parse::<EnvSource>().unwrap(), EnvSource::Sky);
