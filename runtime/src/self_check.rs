@@ -8,7 +8,7 @@
 use crate::film::FilmMethod;
 use crate::frame::{srgb_encode, tone_map, Aov, Frame};
 use crate::gpu::{Gpu, GpuError, GpuRenderer};
-use crate::prepare::{PrepareError, Prepared, Settings, Skips};
+use crate::prepare::{PrepareError, Prepared, Settings};
 use crate::render::render_cpu;
 use crate::reuse::Reuse;
 use crate::scene::Scene;
@@ -80,6 +80,12 @@ fn scene() -> Scene {
     scene
 }
 
+/// The check's settings: drawn as a render draws it, the tiles no bubble covers (six of forty) by
+/// the background pass, so that both of the tracer's pipelines are checked and handed on.
+fn settings(aov: Aov) -> Settings {
+    Settings::new(WIDTH, HEIGHT, 1, FilmMethod::Lut, aov)
+}
+
 /// Renders the fixed scene on `gpu` and on the CPU and compares them; `Mismatch` when the adapter
 /// is out of bounds. What the check built on `gpu` is left in `reuse` for the render after it.
 pub fn run(gpu: &Gpu, reuse: &mut Reuse) -> Result<SelfCheck, SelfCheckError> {
@@ -88,13 +94,7 @@ pub fn run(gpu: &Gpu, reuse: &mut Reuse) -> Result<SelfCheck, SelfCheckError> {
         Ok(value) => value.parse::<f32>().map_err(|_| SelfCheckError::Perturb { value })?,
         Err(_) => 0.0,
     };
-    // Every tile traced: one pipeline to build (the tracer's, which also draws what no bubble
-    // covers) rather than two; building pipelines is most of the check's cost.
-    let settings = Settings {
-        skips: Skips { tiles: false, ..Default::default() },
-        ..Settings::new(WIDTH, HEIGHT, 1, FilmMethod::Lut, Aov::Beauty)
-    };
-    let prepared = Prepared::new(&scene(), &settings)?;
+    let prepared = Prepared::new(&scene(), &settings(Aov::Beauty))?;
     // The CPU reference is traced while the pipeline compiles and the GPU renders (a software
     // adapter's compiler runs on one core).
     let (on_gpu, on_cpu) = std::thread::scope(|scope| {
@@ -129,4 +129,22 @@ pub fn display_differences(a: &Frame, b: &Frame) -> Vec<f32> {
         .zip(&b.pixels)
         .map(|(p, q)| display(p).iter().zip(display(q)).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fixed scene draws tiles of both passes, films over much of the image, and reflected
+    /// rays that test the other bubbles.
+    #[test]
+    fn the_fixed_scene_covers_both_passes_films_and_reflections() {
+        let prepared = Prepared::new(&scene(), &settings(Aov::Beauty)).unwrap();
+        let (covered, uncovered) = (prepared.tiles.covered.len(), prepared.tiles.uncovered.len());
+        assert!(covered > 0 && uncovered > 0, "{covered} covered and {uncovered} uncovered tiles");
+        assert!(prepared.reflection_tests && prepared.bubbles.len() > 1);
+        let thickness = render_cpu(&Prepared::new(&scene(), &settings(Aov::Thickness)).unwrap(), 0.0);
+        let films = thickness.pixels.iter().filter(|p| p[0] > 0.0).count();
+        assert!(films * 4 > thickness.pixels.len(), "{films} film pixels");
+    }
 }
