@@ -86,7 +86,8 @@ struct Args {
     #[arg(long, value_name = "N")]
     adapter: Option<usize>,
     /// Skip the start-up self-check (a tiny fixed scene rendered on the GPU and the CPU and
-    /// compared; 0.15 to 0.45 s on llvmpipe), and trust the adapter.
+    /// compared; on llvmpipe about 0.1 s, most of it building pipelines and textures the render
+    /// then reuses), and trust the adapter.
     #[arg(long)]
     no_self_check: bool,
     /// List the GPU adapters wgpu sees (those --backend allows), numbered for --adapter, and exit.
