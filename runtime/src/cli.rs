@@ -15,6 +15,7 @@ use thinfilm_render::gpu::Gpu;
 use thinfilm_render::metadata::{frame_settings, Inputs};
 use thinfilm_render::prepare::{Prepared, Settings, MAX_IMAGE_SIDE};
 use thinfilm_render::render::Renderer;
+use thinfilm_render::reuse::Reuse;
 use thinfilm_render::scene::Scene;
 use thinfilm_render::self_check;
 use thinfilm_render::trace::{Transport, MAX_REFLECTED_BOUNCES};
@@ -86,7 +87,8 @@ struct Args {
     #[arg(long, value_name = "N")]
     adapter: Option<usize>,
     /// Skip the start-up self-check (a tiny fixed scene rendered on the GPU and the CPU and
-    /// compared; 0.15 to 0.45 s on llvmpipe), and trust the adapter.
+    /// compared; on llvmpipe about 0.1 s, most of it building pipelines and textures the render
+    /// then reuses), and trust the adapter.
     #[arg(long)]
     no_self_check: bool,
     /// List the GPU adapters wgpu sees (those --backend allows), numbered for --adapter, and exit.
@@ -163,8 +165,9 @@ pub fn run() -> Result<()> {
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };
     let started = Instant::now();
+    let mut reuse = Reuse::default();
     let (gpu, self_check) = match open_device(&args)? {
-        Some(gpu) if !args.no_self_check => self_checked(gpu, args.backend)?,
+        Some(gpu) if !args.no_self_check => self_checked(gpu, args.backend, &mut reuse)?,
         gpu => (gpu, None),
     };
     let self_check_ms = self_check.as_ref().map_or(0.0, |c| c.ms);
@@ -175,14 +178,20 @@ pub fn run() -> Result<()> {
     let max_texture_side = gpu.as_ref().map_or(MAX_IMAGE_SIDE, Gpu::max_texture_side);
     let prepared = Prepared::with_texture_limit(&scene, &settings, max_texture_side)?;
     let scene_ms = elapsed_ms(started) - device_ms - self_check_ms;
-    let mut renderer = Renderer::new(gpu.as_ref(), &prepared)?;
+    let mut renderer = Renderer::new(gpu.as_ref(), &prepared, &mut reuse)?;
+    let reused_ms = reuse.reused_ms();
+    // What the check built and the render does not use is freed.
+    drop(reuse);
     let pipeline_ms = elapsed_ms(started) - device_ms - self_check_ms - scene_ms;
     let device = gpu.as_ref().map_or_else(|| "CPU".to_string(), Gpu::describe);
     if args.bench {
         eprintln!(
             "startup: device {device_ms:.1} ms, self-check {}, scene {scene_ms:.1} ms (environment \
              prefilter, LUTs), pipeline and uploads {pipeline_ms:.1} ms",
-            self_check.map_or_else(|| "off".to_string(), |c| format!("{:.1} ms ({c})", c.ms))
+            self_check.map_or_else(
+                || "off".to_string(),
+                |c| format!("{:.1} ms ({c}; {reused_ms:.1} ms of it built what the render reuses)", c.ms)
+            )
         );
         let backend = gpu.as_ref().map_or_else(|| "cpu".to_string(), |g| g.info.backend.to_string());
         let device = format!("backend={backend} adapter=\"{device}\"");
@@ -276,8 +285,12 @@ fn open_device(args: &Args) -> Result<Option<Gpu>> {
 
 /// `gpu` if it passes the start-up self-check, and what the check measured. Where it fails, `auto`
 /// renders on the CPU with a notice; a backend that asked for a GPU fails with the message.
-fn self_checked(gpu: Gpu, backend: Backend) -> Result<(Option<Gpu>, Option<self_check::SelfCheck>)> {
-    match self_check::run(&gpu) {
+fn self_checked(
+    gpu: Gpu,
+    backend: Backend,
+    reuse: &mut Reuse,
+) -> Result<(Option<Gpu>, Option<self_check::SelfCheck>)> {
+    match self_check::run(&gpu, reuse) {
         Ok(check) => Ok((Some(gpu), Some(check))),
         Err(e) if backend == Backend::Auto => {
             eprintln!("thinfilm-render: {e}; rendering on the CPU");

@@ -21,6 +21,7 @@ pub mod noise;
 pub mod polarisation;
 pub mod prepare;
 pub mod render;
+pub mod reuse;
 pub mod scene;
 pub mod self_check;
 pub mod tiles;
