@@ -307,7 +307,7 @@ fn trace_on(origin: vec3<f32>, dir: vec3<f32>, spread: f32, t_start: f32, from_b
 }
 
 // Twin of `trace::REFLECTED_CUT`.
-const REFLECTED_CUT: f32 = 1e-4;
+const REFLECTED_CUT: f32 = 1e-3;
 
 fn max_element3(v: vec3<f32>) -> f32 {
     return max(max(v.x, v.y), v.z);

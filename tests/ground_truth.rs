@@ -232,10 +232,21 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
     }
 }
 
-/// What the real-time LUT path reaches against the ground truth, per scene: interior p99, rim
-/// p99 and |luminance bias|, as measured (`the_lut_path_against_the_truth` prints them) and
-/// rounded up at the second digit, so that a change that makes any scene worse fails.
-const LUT_PATH_ERROR: [(f64, f64, f64); 5] = [(9.0, 9.0, 0.01); 5];
+/// Bounds on the real-time LUT path against the ground truth, per scene (in `image_scenes`'
+/// order): interior p99, rim p99 and |luminance bias|. The goals (interior 1.0, rim 2.0,
+/// bias 0.5%) where they are met; where not, the measured value with a margin for the twins'
+/// rounding (they differ by p99 <= 0.07), so that a change that makes it worse fails: the
+/// two-tone sky's interior (measured 1.011) and rim (2.474) and the overlapping bubbles'
+/// interior (2.616). More bounces no longer change those much (8 against 6: within 0.13), the
+/// film is the exact film's to 0.01 and s and p are apart; what is left is most likely the RGB
+/// products of paths through several films, not yet measured apart.
+const LUT_PATH_ERROR: [(f64, f64, f64); 5] = [
+    (1.05, 2.5, 0.005),
+    (1.0, 2.0, 0.005),
+    (1.0, 2.0, 0.005),
+    (1.0, 2.0, 0.005),
+    (2.65, 2.0, 0.005),
+];
 
 #[test]
 fn the_lut_path_against_the_truth() {

@@ -32,11 +32,11 @@ fn self_offset(b: &BubbleData) -> f32 {
 pub const MAX_REFLECTED_BOUNCES: u32 = 16;
 
 /// A reflected ray whose weight has fallen below this in every channel and polarisation is not
-/// reflected again: what is left leaves whole, as after the last bounce. The cut is far below
-/// what an 8-bit display resolves, and spares the interior, where R ~ 0.05, every bounce after
-/// the second or third; only rays near the rim, where R -> 1, take them all. Twin of
-/// `REFLECTED_CUT`.
-pub const REFLECTED_CUT: f32 = 1e-4;
+/// reflected again: what is left leaves whole, as after the last bounce, so no light is lost,
+/// only sent one bounce early. It spares the interior, where R ~ 0.05, every bounce after the
+/// second; only rays near the rim, where R -> 1, take them all. Measured on the image scenes,
+/// 1e-3 and 1e-4 give the same image error to 0.03 dE2000 (p99). Twin of `REFLECTED_CUT`.
+pub const REFLECTED_CUT: f32 = 1e-3;
 
 /// The real-time path's shortcuts that can be turned off (runtime/MODEL.md §10); each is a
 /// pipeline constant on the GPU (`POLARISED`, `REFLECTED_BOUNCES`).
@@ -53,7 +53,7 @@ impl Transport {
     /// The one-bounce, unpolarised transport of the first real-time path.
     pub const SIMPLE: Transport = Transport { polarised: false, reflected_bounces: 1 };
     /// What the renderer draws with unless told otherwise.
-    pub const DEFAULT: Transport = Transport { polarised: true, reflected_bounces: 3 };
+    pub const DEFAULT: Transport = Transport { polarised: true, reflected_bounces: 6 };
 }
 
 /// Everything the tracer reads, for one frame.
