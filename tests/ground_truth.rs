@@ -240,13 +240,8 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
 /// interior (2.616). More bounces no longer change those much (8 against 6: within 0.13), the
 /// film is the exact film's to 0.01 and s and p are apart; what is left is most likely the RGB
 /// products of paths through several films, not yet measured apart.
-const LUT_PATH_ERROR: [(f64, f64, f64); 5] = [
-    (1.05, 2.5, 0.005),
-    (1.0, 2.0, 0.005),
-    (1.0, 2.0, 0.005),
-    (1.0, 2.0, 0.005),
-    (2.65, 2.0, 0.005),
-];
+const LUT_PATH_ERROR: [(f64, f64, f64); 5] =
+    [(1.05, 2.5, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (2.65, 2.0, 0.005)];
 
 #[test]
 fn the_lut_path_against_the_truth() {
@@ -281,9 +276,7 @@ fn where_the_lut_path_error_comes_from() {
     // Each of the real-time path's shortcuts turned back on alone, with the exact film (the CPU
     // twin of the GPU's --film spectral) and with the LUT, against the ground truth.
     eprintln!("| scene | against the truth | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
-    for (scene, (truth, classes)) in
-        image_scenes().iter().zip(truths()).filter(|(s, _)| s.scene.bubbles.len() == 1)
-    {
+    for (scene, (truth, classes)) in image_scenes().iter().zip(truths()) {
         let mut errors = Vec::new();
         for (what, film, transport) in [
             (

@@ -24,6 +24,10 @@ fn check_committed(file: &str) {
     assert!(error.main.count >= POINTS, "{error:?}");
     assert!(error.main.max <= 0.1, "{file}, cos >= 0.02: {} at {:?}", error.main, error.main.worst);
     assert!(error.grazing.max <= 1.0, "{file}, cos < 0.02: {} at {:?}", error.grazing, error.grazing.worst);
+    // The renderer reads s and p apart: each is held to the same goals.
+    let (main, grazing) = (error.main_s_or_p, error.grazing_s_or_p);
+    assert!(main.max <= 0.1, "{file}, s or p, cos >= 0.02: {main} at {:?}", main.worst);
+    assert!(grazing.max <= 1.0, "{file}, s or p, cos < 0.02: {grazing} at {:?}", grazing.worst);
 }
 
 #[test]

@@ -38,16 +38,21 @@ fn round_trip_keeps_every_texel_and_parameter() {
 }
 
 #[test]
-fn a_version_1_lut_without_primaries_reads_as_rec709_and_other_primaries_round_trip() {
+fn a_lut_of_an_earlier_version_is_refused_and_other_primaries_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     let lut = small_lut(Precision::Half);
-    let v1 = header_text(&lut.spec)
-        .replace("version = 2", "version = 1")
-        .replace("linear RGB in the primaries below,", "linear Rec.709 RGB,")
-        .replace("primaries = rec709\n", "");
-    let path = dir.path().join("v1.exr");
-    write_exr(&path, (lut.spec.width, lut.spec.height), half_planes(&lut), Some(&v1));
-    assert_eq!(read_lut(&path).unwrap(), lut);
+    // Versions 1 and 2 hold the mean of s and p only, which cannot be split again.
+    for version in [1, 2] {
+        let old = header_text(&lut.spec).replace("version = 3", &format!("version = {version}"));
+        let path = dir.path().join(format!("v{version}.exr"));
+        write_exr(&path, (lut.spec.width, lut.spec.height), half_planes(&lut), Some(&old));
+        let message = error_for(&path);
+        assert!(
+            message.contains("holds the mean of s and p only") && message.contains("bake it again"),
+            "{message}"
+        );
+    }
+    let path = dir.path().join("aces.exr");
     let aces = bake::bake(&LutSpec { primaries: Primaries::AcesCg, ..lut.spec }, &|_| {});
     assert!(header_text(&aces.spec).contains("primaries = acescg\n"));
     assert_ne!(aces.texels, lut.texels);
@@ -104,7 +109,7 @@ fn malformed_luts_are_rejected_with_their_reason() {
     case(half_planes(&lut), Some(&format!("{good}n_film = 1.5\n")), size, "'n_film': appears twice");
     case(
         half_planes(&lut),
-        Some(&good.replace("version = 2", "version = 7")),
+        Some(&good.replace("version = 3", "version = 7")),
         size,
         "7 is not a version this reader knows",
     );
@@ -115,10 +120,6 @@ fn malformed_luts_are_rejected_with_their_reason() {
         "unknown primaries 'p3'",
     );
     case(half_planes(&lut), Some(&good.replace("primaries = rec709\n", "")), size, "'primaries': missing");
-    let v1 = good
-        .replace("version = 2", "version = 1")
-        .replace("linear RGB in the primaries below,", "linear Rec.709 RGB,");
-    case(half_planes(&lut), Some(&v1), size, "'primaries': is not a key of format version 1");
     case(
         half_planes(&lut),
         Some(&good.replace("thickness_max_nm = 2000", "thickness_max_nm = -5")),

@@ -62,10 +62,14 @@ impl std::fmt::Display for ErrorStats {
 /// The error split at GRAZING_COS, as the accuracy goals are stated.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Accuracy {
-    /// cos(theta) >= GRAZING_COS
+    /// cos(theta) >= GRAZING_COS, for unpolarised light (the mean of s and p)
     pub main: ErrorStats,
-    /// cos(theta) < GRAZING_COS
+    /// cos(theta) < GRAZING_COS, unpolarised
     pub grazing: ErrorStats,
+    /// The same two regions for s and for p light apart: the larger of their errors at each
+    /// point. Near Brewster's angle p is all but black, where dE2000 is most sensitive.
+    pub main_s_or_p: ErrorStats,
+    pub grazing_s_or_p: ErrorStats,
 }
 
 /// `n_random` seeded uniform points over the LUT's domain, a tenth as many again at grazing
@@ -102,49 +106,67 @@ pub fn test_points(spec: &LutSpec, n_random: usize, seed: u64) -> Vec<Point> {
 }
 
 /// dE2000 between what `lut` returns at each point and the direct sum of `reference` there, the
-/// sum taken in the LUT's primaries: the larger of the s and the p colour's error.
+/// sum taken in the LUT's primaries: for unpolarised light, and for s and p apart.
 pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
     let reference = &reference.clone().in_primaries(lut.spec.primaries);
     let transform = SpectralTransform::for_lut(&lut.spec, reference);
-    let errors: Vec<(f64, Point)> = points
+    let errors: Vec<(f64, f64, Point)> = points
         .par_iter()
         .map(|&p| {
             let film = lut.spec.stack.at(p.cos_theta as f64);
             let want = transform.film_rgb_or_sum(reference, &film, p.d_nm as f64);
             let got = lut.sample(p.d_nm, p.cos_theta).map(|rgb| DVec3::from_array(rgb.map(f64::from)));
-            (reference.delta_e(got.s, want.s).max(reference.delta_e(got.p, want.p)), p)
+            let unpolarised = reference.delta_e(got.unpolarised(), want.unpolarised());
+            (unpolarised, reference.delta_e(got.s, want.s).max(reference.delta_e(got.p, want.p)), p)
         })
         .collect();
     let (grazing, main): (Vec<_>, Vec<_>) =
-        errors.into_iter().partition(|(_, p)| (p.cos_theta as f64) < GRAZING_COS);
-    Accuracy { main: ErrorStats::of(main), grazing: ErrorStats::of(grazing) }
+        errors.into_iter().partition(|(_, _, p)| (p.cos_theta as f64) < GRAZING_COS);
+    let stats = |errors: &[(f64, f64, Point)], apart: bool| {
+        ErrorStats::of(errors.iter().map(|&(u, sp, p)| (if apart { sp } else { u }, p)).collect())
+    };
+    Accuracy {
+        main: stats(&main, false),
+        grazing: stats(&grazing, false),
+        main_s_or_p: stats(&main, true),
+        grazing_s_or_p: stats(&grazing, true),
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::airy::TAYLOR_TOLERANCE;
     use crate::Illuminant;
 
-    /// The report's reference colours against the direct sum itself, as dE2000 at each point.
+    /// The report's reference colours against the direct sum itself: the mean of s and p as dE2000
+    /// at each point, and each of s and p within the transform's own bound (MODEL.md Eq. 21-22,
+    /// TAYLOR_TOLERANCE per unit of a channel's absolute weight). dE2000 is no measure for s and p
+    /// alone: near Brewster's angle p is all but black, where L* grows 903 times as fast as Y.
     #[test]
     fn the_reference_colours_are_the_direct_sum() {
         let spec = LutSpec::soap_default();
         let reference = Spectrum::reference(Illuminant::D65);
         let transform = SpectralTransform::for_lut(&spec, &reference);
         let points = test_points(&spec, 3000, 5);
-        let worst = points
+        let weight: DVec3 = reference.samples.iter().map(|s| s.rgb_weight.abs()).sum();
+        let (worst_de, worst_ratio) = points
             .par_iter()
             .map(|p| {
                 let film = spec.stack.at(p.cos_theta as f64);
                 let fast = transform.film_rgb_or_sum(&reference, &film, p.d_nm as f64);
                 let direct = reference.film_rgb_polarised_at(&film, p.d_nm as f64);
-                reference.delta_e(fast.s, direct.s).max(reference.delta_e(fast.p, direct.p))
+                let ratio = |a: DVec3, b: DVec3| ((a - b).abs() / (weight * TAYLOR_TOLERANCE)).max_element();
+                let de = reference.delta_e(fast.unpolarised(), direct.unpolarised());
+                (de, ratio(fast.s, direct.s).max(ratio(fast.p, direct.p)))
             })
-            .reduce(|| 0.0, f64::max);
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
         eprintln!(
-            "report reference against the direct sum: worst dE2000 {worst:.1e} over {} points",
+            "report reference against the direct sum: worst dE2000 {worst_de:.1e} (mean of s and p), \
+             worst s or p difference {worst_ratio:.2} of the bound, over {} points",
             points.len()
         );
-        assert!(worst < 1e-4, "{worst}");
+        assert!(worst_de < 1e-4, "{worst_de}");
+        assert!(worst_ratio <= 1.0, "{worst_ratio}");
     }
 }

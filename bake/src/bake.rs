@@ -13,6 +13,9 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// One row of texels, s and p.
+type Row = Vec<Polarised<[f32; 3]>>;
+
 /// The spectral sum that a LUT of this spec tabulates.
 pub fn spectrum_for(spec: &LutSpec) -> Spectrum {
     Spectrum::new(spec.illuminant, WavelengthGrid::Step(spec.step_nm)).in_primaries(spec.primaries)
@@ -25,12 +28,12 @@ pub fn bake(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> Lut {
     let spectrum = spectrum_for(spec);
     let harmonics = transform::lut_rows(spec, &spectrum);
     let done = AtomicUsize::new(0);
-    let finish_row = |rgb: Vec<Polarised<DVec3>>| -> Vec<Polarised<[f32; 3]>> {
+    let finish_row = |rgb: Vec<Polarised<DVec3>>| -> Row {
         progress(done.fetch_add(1, Ordering::Relaxed) + 1);
         let texel = |rgb: DVec3| rgb.as_vec3().to_array().map(|c| spec.precision.round(c));
         rgb.into_iter().map(|rgb| rgb.map(texel)).collect()
     };
-    let (transform, mut rows): (SpectralTransform, Vec<Option<Vec<Polarised<[f32; 3]>>>>) = rayon::join(
+    let (transform, mut rows): (SpectralTransform, Vec<Option<Row>>) = rayon::join(
         || SpectralTransform::new(&spectrum, transform::u_max_of(&harmonics, spec)),
         || {
             (0..spec.height)

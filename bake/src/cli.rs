@@ -242,6 +242,9 @@ fn report(path: &std::path::Path, lut: &Lut, error: &Accuracy) -> Result<()> {
     println!("error against the direct 1 nm spectral sum, sampled as the renderer samples:");
     println!("  cos >= {}: {}", accuracy::GRAZING_COS, error.main);
     println!("  cos <  {}: {}", accuracy::GRAZING_COS, error.grazing);
+    println!("  s and p light apart (the larger of the two at each point):");
+    println!("  cos >= {}: {}", accuracy::GRAZING_COS, error.main_s_or_p);
+    println!("  cos <  {}: {}", accuracy::GRAZING_COS, error.grazing_s_or_p);
     Ok(())
 }
 
