@@ -4,7 +4,7 @@
 
 use crate::lut::{Lut, LutSpec};
 use crate::measure::percentile;
-use crate::spectral::Spectrum;
+use crate::spectral::{DirectSum, Spectrum};
 use crate::transform::SpectralTransform;
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
@@ -104,13 +104,27 @@ pub fn test_points(spec: &LutSpec, n_random: usize, seed: u64) -> Vec<Point> {
 /// dE2000 between what `lut` returns at each point and the direct sum of `reference` there, the
 /// sum taken in the LUT's primaries.
 pub fn measure(lut: &Lut, reference: &Spectrum, points: &[Point]) -> Accuracy {
+    let reference = reference.clone().in_primaries(lut.spec.primaries);
+    let transform = SpectralTransform::for_lut(&lut.spec, &reference);
+    measure_with(lut, &reference, &transform, points)
+}
+
+/// `measure`, reading the reference colours from `transform`, which must have been built from
+/// `reference` in the LUT's primaries (as `bake::bake_with_transform` builds it when the LUT's
+/// spectrum is the reference: `step_nm` 1); films beyond its reach are summed directly.
+pub fn measure_with(
+    lut: &Lut,
+    reference: &Spectrum,
+    transform: &SpectralTransform,
+    points: &[Point],
+) -> Accuracy {
     let reference = &reference.clone().in_primaries(lut.spec.primaries);
-    let transform = SpectralTransform::for_lut(&lut.spec, reference);
+    let sum = DirectSum::new(reference);
     let errors: Vec<(f64, Point)> = points
         .par_iter()
         .map(|&p| {
             let film = lut.spec.stack.at(p.cos_theta as f64);
-            let want = transform.film_rgb_or_sum(reference, &film, p.d_nm as f64);
+            let want = transform.film_rgb_or_sum(&sum, &film, p.d_nm as f64);
             let got = DVec3::from_array(lut.sample(p.d_nm, p.cos_theta).map(f64::from));
             (reference.delta_e(got, want), p)
         })
@@ -131,12 +145,13 @@ mod tests {
         let spec = LutSpec::soap_default();
         let reference = Spectrum::reference(Illuminant::D65);
         let transform = SpectralTransform::for_lut(&spec, &reference);
+        let sum = DirectSum::new(&reference);
         let points = test_points(&spec, 3000, 5);
         let worst = points
             .par_iter()
             .map(|p| {
                 let film = spec.stack.at(p.cos_theta as f64);
-                let fast = transform.film_rgb_or_sum(&reference, &film, p.d_nm as f64);
+                let fast = transform.film_rgb_or_sum(&sum, &film, p.d_nm as f64);
                 let direct = reference.film_rgb_at(&film, p.d_nm as f64);
                 reference.delta_e(fast, direct)
             })

@@ -244,6 +244,100 @@ impl AirySeries {
             self.a0 + 2.0 * (k.re * d_ln_abs - k.im * d_arg) / bin.width
         }
     }
+
+    /// `bin_average`'s point value and Taylor form in real arithmetic, without branches: the one
+    /// its bounds pick, clamped to [0, 1], and whether either bound holds (false where
+    /// `bin_average` takes the logarithms). The same operations in the same order, so the same
+    /// values.
+    #[inline(always)]
+    fn cheap_average(&self, z_re: f64, z_im: f64, w: f64) -> (f64, bool) {
+        let w2 = w * w;
+        let (q, b) = (self.q, self.b);
+        // qz, den = 1 - qz, |den|^2 and the distance bound m.
+        let (qz_re, qz_im) = (q.re * z_re - q.im * z_im, q.re * z_im + q.im * z_re);
+        let (den_re, den_im) = (1.0 - qz_re, -qz_im);
+        let den_sq = den_re * den_re + den_im * den_im;
+        let m = den_sq.sqrt() - 0.5 * self.q_abs * w;
+        let m3 = m * m * m;
+        let (num_re, num_im) = (b.re * z_re - b.im * z_im, b.re * z_im + b.im * z_re);
+        let point = self.a0 + 2.0 * (num_re * den_re + num_im * den_im) / den_sq;
+        // inv = conj(den) / |den|^2, r = B z inv, r'' = r (1 + qz) inv^2.
+        let den_sq_inv = den_sq.recip();
+        let (inv_re, inv_im) = (den_re * den_sq_inv, -den_im * den_sq_inv);
+        let (r_re, r_im) = (num_re * inv_re - num_im * inv_im, num_re * inv_im + num_im * inv_re);
+        let (a_re, a_im) = (r_re * (1.0 + qz_re) - r_im * qz_im, r_re * qz_im + r_im * (1.0 + qz_re));
+        let (c_re, c_im) = (a_re * inv_re - a_im * inv_im, a_re * inv_im + a_im * inv_re);
+        let r_second_re = c_re * inv_re - c_im * inv_im;
+        let taylor = self.a0 + 2.0 * (r_re - r_second_re * (w2 / 24.0));
+        let point_ok = (m > 0.0) & (self.point_bound * w2 <= m3);
+        let taylor_ok = (m > 0.0) & (self.taylor_bound * w2 * w2 <= m3 * m * m);
+        let value = if point_ok { point } else { taylor };
+        (value.clamp(0.0, 1.0), point_ok | taylor_ok)
+    }
+}
+
+/// The unpolarised bin averages (R_s + R_p) / 2 of Eq. 8 at many spectral bins of one film at
+/// once, each polarisation clamped to [0, 1] as `FilmAtAngle::reflectance` clamps. Bin k has phasor
+/// e^{i delta_k} = `z_re[k]` + i `z_im[k]`, centre phase `phase_nm centre[k]` and width
+/// `phase_nm width[k]` (`PhaseBin::factors`). Every bin first takes the point value or the Taylor
+/// form, as `bin_average` chooses them, in one branch-free pass over plain arrays that the
+/// compiler vectorises; the few bins near a sharp fringe's peak, where either polarisation needs
+/// the logarithms, then go through `bin_average` itself. So each value is the one
+/// `FilmAtAngle::reflectance` gives.
+pub fn unpolarised_bin_averages(
+    (s, p): (&AirySeries, &AirySeries),
+    phase_nm: f64,
+    (centre, width): (&[f64], &[f64]),
+    (z_re, z_im): (&[f64], &[f64]),
+    out: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has just been found to support AVX2.
+        return unsafe {
+            unpolarised_bin_averages_avx2((s, p), phase_nm, (centre, width), (z_re, z_im), out)
+        };
+    }
+    unpolarised_bin_averages_body((s, p), phase_nm, (centre, width), (z_re, z_im), out)
+}
+
+/// `unpolarised_bin_averages` compiled for AVX2 as well, four bins to a vector instead of two
+/// (without FMA, whose single rounding would change the values).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn unpolarised_bin_averages_avx2(
+    airy: (&AirySeries, &AirySeries),
+    phase_nm: f64,
+    bins: (&[f64], &[f64]),
+    z: (&[f64], &[f64]),
+    out: &mut [f64],
+) {
+    unpolarised_bin_averages_body(airy, phase_nm, bins, z, out)
+}
+
+#[inline(always)]
+fn unpolarised_bin_averages_body(
+    (s, p): (&AirySeries, &AirySeries),
+    phase_nm: f64,
+    (centre, width): (&[f64], &[f64]),
+    (z_re, z_im): (&[f64], &[f64]),
+    out: &mut [f64],
+) {
+    let n = out.len();
+    let (width, z_re, z_im) = (&width[..n], &z_re[..n], &z_im[..n]);
+    for k in 0..n {
+        let w = phase_nm * width[k];
+        let (r_s, ok_s) = s.cheap_average(z_re[k], z_im[k], w);
+        let (r_p, ok_p) = p.cheap_average(z_re[k], z_im[k], w);
+        out[k] = if ok_s & ok_p { 0.5 * (r_s + r_p) } else { f64::NAN };
+    }
+    for (k, o) in out.iter_mut().enumerate() {
+        if o.is_nan() {
+            let z = Complex64::new(z_re[k], z_im[k]);
+            let bin = PhaseBin { delta: phase_nm * centre[k], z, width: phase_nm * width[k] };
+            *o = 0.5 * (s.bin_average(&bin).clamp(0.0, 1.0) + p.bin_average(&bin).clamp(0.0, 1.0));
+        }
+    }
 }
 
 /// The s-p cross terms of one film crossing at one angle: the bin averages of r_s conj(r_p) and
@@ -470,6 +564,44 @@ mod tests {
         FilmStack { eta_outer: 1.5, eta_film: 1.33, eta_inner: 1.5 },
         FilmStack { eta_outer: 1.0, eta_film: 2.4, eta_inner: 1.5 },
     ];
+
+    /// The batched bin averages, portable and AVX2, are `bin_average`'s values exactly: the same
+    /// choice of form and the same operations, bin by bin.
+    #[test]
+    fn batched_bin_averages_are_bin_average() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        for stack in STACKS {
+            for &cos in &[1.0, 0.5, 0.05, 1e-3, 1e-5] {
+                let Some((phase_per_nm, s, p)) = stack.at(cos).propagating() else { continue };
+                for &d in &[3.0, 400.0, 2000.0, 1e5] {
+                    let n = 203;
+                    let lambdas: Vec<f64> = (0..n).map(|_| rng.random_range(360.0..830.0)).collect();
+                    let (centre, width): (Vec<f64>, Vec<f64>) =
+                        lambdas.iter().map(|&l| PhaseBin::factors(l, 1.0)).unzip();
+                    let phase_nm = phase_per_nm * d;
+                    let (z_im, z_re): (Vec<f64>, Vec<f64>) =
+                        centre.iter().map(|c| (phase_nm * c).sin_cos()).unzip();
+                    let want: Vec<f64> = (0..n)
+                        .map(|k| {
+                            let bin = PhaseBin {
+                                delta: phase_nm * centre[k],
+                                z: Complex64::new(z_re[k], z_im[k]),
+                                width: phase_nm * width[k],
+                            };
+                            0.5 * (s.bin_average(&bin).clamp(0.0, 1.0) + p.bin_average(&bin).clamp(0.0, 1.0))
+                        })
+                        .collect();
+                    let (mut portable, mut dispatched) = (vec![0.0; n], vec![0.0; n]);
+                    let args = ((&s, &p), phase_nm, (&centre[..], &width[..]), (&z_re[..], &z_im[..]));
+                    unpolarised_bin_averages_body(args.0, args.1, args.2, args.3, &mut portable);
+                    unpolarised_bin_averages(args.0, args.1, args.2, args.3, &mut dispatched);
+                    assert_eq!(portable, want, "{stack:?} cos {cos} d {d}");
+                    assert_eq!(dispatched, want, "{stack:?} cos {cos} d {d}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn cross_terms_equal_the_amplitudes_and_transmittance_is_one_minus_reflectance() {

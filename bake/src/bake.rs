@@ -3,10 +3,9 @@
 //! direct sum elsewhere (near grazing incidence).
 
 use crate::airy::FilmStack;
-use crate::airy::PhaseBin;
 use crate::fresnel::{cos_theta_in, fresnel_r};
 use crate::lut::{Lut, LutSpec};
-use crate::spectral::{Spectrum, WavelengthGrid};
+use crate::spectral::{DirectSum, Spectrum, WavelengthGrid};
 use crate::transform::{self, Harmonics, SpectralTransform};
 use glam::DVec3;
 use num_complex::Complex64;
@@ -22,6 +21,12 @@ pub fn spectrum_for(spec: &LutSpec) -> Spectrum {
 /// grazing incidence, whose harmonics are too many for the transform, are summed directly while
 /// the transform's table is built; then the other rows read it.
 pub fn bake(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> Lut {
+    bake_with_transform(spec, progress).0
+}
+
+/// `bake`, and the transform it built (`SpectralTransform::for_lut` of `spectrum_for(spec)`),
+/// for an error report to reuse.
+pub fn bake_with_transform(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> (Lut, SpectralTransform) {
     let spectrum = spectrum_for(spec);
     let harmonics = transform::lut_rows(spec, &spectrum);
     let done = AtomicUsize::new(0);
@@ -46,7 +51,7 @@ pub fn bake(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> Lut {
             *texels = Some(finish_row(transform_row(spec, &spectrum, &transform, spec.cos_at(row), h)));
         }
     });
-    Lut { spec: *spec, texels: rows.into_iter().flatten().flatten().collect() }
+    (Lut { spec: *spec, texels: rows.into_iter().flatten().flatten().collect() }, transform)
 }
 
 /// One row of constant cos(theta_1) by the transform (Eq. 20), the film's harmonics given.
@@ -67,39 +72,42 @@ pub fn transform_row(
         .collect()
 }
 
-/// One row of constant cos(theta_1) by the direct sum: the same values as `Spectrum::film_rgb` at
-/// each thickness.
-/// On either thickness axis d is a polynomial of degree 2 in the column index, and so is the phase:
-/// the phasor e^{i delta} is advanced by two complex multiplications instead of a sine and cosine.
+/// One row of constant cos(theta_1) by the direct sum: `Spectrum::film_rgb` at each thickness
+/// (but for the order of the sum). On either thickness axis d is a polynomial of degree 2 in the
+/// column index, and so is each bin's phase: the phasors e^{i delta} are advanced by two complex
+/// multiplications instead of a sine and cosine, all wavelengths of a column in one pass.
 pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<DVec3> {
     let film = spec.stack.at(cos_theta_1);
+    let sum = DirectSum::new(spectrum);
     let d: Vec<f64> = (0..spec.width).map(|i| spec.thickness_at(i)).collect();
     let Some((phase_per_nm, airy_s, airy_p)) = film.propagating() else {
         return d.iter().map(|&d_nm| spectrum.film_rgb_at(&film, d_nm)).collect();
     };
-    // Re-anchor the stepped phasor every so often so that rounding cannot accumulate.
+    // Re-anchor the stepped phasors every so often so that rounding cannot accumulate.
     const REANCHOR: usize = 64;
     let [_, d_linear, d_quadratic] = spec.thickness_axis.polynomial(spec.width, spec.thickness_nm);
-    let mut rgb = vec![DVec3::ZERO; spec.width];
-    for s in &spectrum.samples {
-        let (centre, width) = PhaseBin::factors(s.lambda_nm, s.bin_nm);
-        let mut delta = Phasor::new(phase_per_nm * centre, d_linear, d_quadratic);
-        let width_per_nm = phase_per_nm * width;
-        for (i, (&d_nm, out)) in d.iter().zip(rgb.iter_mut()).enumerate() {
+    let mut phasors = Phasors::new(sum.centres().iter().map(|c| phase_per_nm * c), d_linear, d_quadratic);
+    let mut scratch = Vec::new();
+    d.iter()
+        .enumerate()
+        .map(|(i, &d_nm)| {
             if i % REANCHOR == 0 {
-                delta.anchor(i, d_nm);
+                phasors.anchor(i, d_nm);
             }
-            let r = if d_nm <= 0.0 {
-                film.reflectance(d_nm, s.lambda_nm, s.bin_nm).unpolarised()
+            let rgb = if d_nm <= 0.0 {
+                spectrum.film_rgb_at(&film, d_nm)
             } else {
-                let bin = PhaseBin { delta: delta.k * d_nm, z: delta.z, width: width_per_nm * d_nm };
-                0.5 * (airy_s.bin_average(&bin) + airy_p.bin_average(&bin))
+                sum.rgb_from_phasors(
+                    (&airy_s, &airy_p),
+                    phase_per_nm * d_nm,
+                    (&phasors.z[0], &phasors.z[1]),
+                    &mut scratch,
+                )
             };
-            *out += s.rgb_weight * r;
-            delta.advance();
-        }
-    }
-    rgb
+            phasors.advance();
+            rgb
+        })
+        .collect()
 }
 
 /// The plain bake that the transform is timed against (`thinfilm-bake bake-times`, the criterion
@@ -136,31 +144,51 @@ pub fn bake_point_sum(spec: &LutSpec) -> Vec<DVec3> {
         .collect()
 }
 
-/// e^{i k d_i} along the column index i, for d_i = a + b i + c i^2: each step multiplies by
-/// e^{i k (d_{i+1} - d_i)}, which itself turns by e^{i 2 k c} per step.
-struct Phasor {
-    k: f64,
+/// e^{i k d_i} along the column index i for many k at once, for d_i = a + b i + c i^2: each step
+/// multiplies by e^{i k (d_{i+1} - d_i)}, which itself turns by e^{i 2 k c} per step. Real and
+/// imaginary parts in arrays of their own, so that a step over all k vectorises.
+struct Phasors {
+    k: Vec<f64>,
     d_linear: f64,
     d_quadratic: f64,
-    z: Complex64,
-    step: Complex64,
-    step_growth: Complex64,
+    z: [Vec<f64>; 2],
+    step: [Vec<f64>; 2],
+    step_growth: [Vec<f64>; 2],
 }
 
-impl Phasor {
-    fn new(k: f64, d_linear: f64, d_quadratic: f64) -> Self {
-        let step_growth = Complex64::from_polar(1.0, 2.0 * k * d_quadratic);
-        Phasor { k, d_linear, d_quadratic, z: Complex64::ONE, step: Complex64::ONE, step_growth }
+impl Phasors {
+    fn new(k: impl Iterator<Item = f64>, d_linear: f64, d_quadratic: f64) -> Self {
+        let k: Vec<f64> = k.collect();
+        let unit = |phase: &dyn Fn(f64) -> f64| -> [Vec<f64>; 2] {
+            let (im, re) = k.iter().map(|&k| phase(k).sin_cos()).unzip();
+            [re, im]
+        };
+        let step_growth = unit(&|k| 2.0 * k * d_quadratic);
+        let (z, step) = (unit(&|_| 0.0), unit(&|_| 0.0));
+        Phasors { k, d_linear, d_quadratic, z, step, step_growth }
     }
 
     fn anchor(&mut self, i: usize, d_nm: f64) {
-        self.z = Complex64::from_polar(1.0, self.k * d_nm);
-        self.step =
-            Complex64::from_polar(1.0, self.k * (self.d_linear + self.d_quadratic * (2.0 * i as f64 + 1.0)));
+        let step_nm = self.d_linear + self.d_quadratic * (2.0 * i as f64 + 1.0);
+        for (j, k) in self.k.iter().enumerate() {
+            (self.z[1][j], self.z[0][j]) = (k * d_nm).sin_cos();
+            (self.step[1][j], self.step[0][j]) = (k * step_nm).sin_cos();
+        }
     }
 
     fn advance(&mut self) {
-        self.z *= self.step;
-        self.step *= self.step_growth;
+        let [z_re, z_im] = &mut self.z;
+        let [step_re, step_im] = &mut self.step;
+        let [growth_re, growth_im] = &self.step_growth;
+        let n = self.k.len();
+        let (z_re, z_im, step_re, step_im) =
+            (&mut z_re[..n], &mut z_im[..n], &mut step_re[..n], &mut step_im[..n]);
+        let (growth_re, growth_im) = (&growth_re[..n], &growth_im[..n]);
+        for j in 0..n {
+            let (zr, zi, sr, si) = (z_re[j], z_im[j], step_re[j], step_im[j]);
+            (z_re[j], z_im[j]) = (zr * sr - zi * si, zr * si + zi * sr);
+            (step_re[j], step_im[j]) =
+                (sr * growth_re[j] - si * growth_im[j], sr * growth_im[j] + si * growth_re[j]);
+        }
     }
 }

@@ -9,7 +9,7 @@ use thinfilm_bake::accuracy::{self, Accuracy};
 use thinfilm_bake::belcour::belcour_rgb;
 use thinfilm_bake::lut::{Axis, Lut, LutSpec, Precision};
 use thinfilm_bake::method::{FilmMethod, CONSTANT_REFLECTANCE};
-use thinfilm_bake::progress::bake_with_progress;
+use thinfilm_bake::progress::{bake_with_progress, with_progress};
 use thinfilm_bake::{bake, lut_file, sizing, FilmStack, Illuminant, Primaries, Spectrum, WavelengthGrid};
 
 #[derive(Parser)]
@@ -203,9 +203,16 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
     };
     let (lut, error) = match args.max_error {
         None => {
-            let lut = bake_with_progress(&base);
+            let (lut, transform) =
+                with_progress(&base, |progress| bake::bake_with_transform(&base, progress));
             let points = accuracy::test_points(&base, args.points, args.seed);
-            let error = accuracy::measure(&lut, &Spectrum::reference(base.illuminant), &points);
+            let reference = Spectrum::reference(base.illuminant);
+            // The bake's own transform serves the report when the bake's spectrum is the reference.
+            let error = if base.step_nm == 1.0 {
+                accuracy::measure_with(&lut, &reference, &transform, &points)
+            } else {
+                accuracy::measure(&lut, &reference, &points)
+            };
             (lut, error)
         }
         Some(de) if de > 0.0 => {

@@ -12,6 +12,12 @@ pub const SHOW_AFTER: Duration = Duration::from_secs(1);
 
 /// `bake::bake`, with a bar on standard error (rows done) once it has taken SHOW_AFTER.
 pub fn bake_with_progress(spec: &LutSpec) -> Lut {
+    with_progress(spec, |progress| bake::bake(spec, progress))
+}
+
+/// Runs `bake`, a bake of `spec` that reports the rows done to the function it is given, with the
+/// bar of `bake_with_progress`.
+pub fn with_progress<T>(spec: &LutSpec, bake: impl FnOnce(&(dyn Fn(usize) + Sync)) -> T) -> T {
     let bar = ProgressBar::with_draw_target(Some(spec.height as u64), ProgressDrawTarget::hidden())
         .with_message(format!("baking a {}x{} LUT", spec.width, spec.height));
     bar.set_style(
@@ -19,12 +25,12 @@ pub fn bake_with_progress(spec: &LutSpec) -> Lut {
     );
     let started = Instant::now();
     let shown = AtomicBool::new(false);
-    let lut = bake::bake(spec, &|done| {
+    let baked = bake(&|done| {
         if started.elapsed() >= SHOW_AFTER && !shown.swap(true, Ordering::Relaxed) {
             bar.set_draw_target(ProgressDrawTarget::stderr());
         }
         bar.set_position(done as u64);
     });
     bar.finish_and_clear();
-    lut
+    baked
 }

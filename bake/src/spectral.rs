@@ -1,7 +1,7 @@
 //! Spectral integration of film reflectance against the CIE observer under an illuminant, straight
 //! to linear RGB: Rec.709, or other primaries by `Spectrum::in_primaries` (MODEL.md, Eq. 10-11b).
 
-use crate::airy::{FilmAtAngle, FilmStack};
+use crate::airy::{unpolarised_bin_averages, AirySeries, FilmAtAngle, FilmStack, PhaseBin};
 use crate::cie::{cmf_xyz, Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
 use crate::colour::{delta_e_2000, rec709_to_xyz, xyz_to_lab, Primaries, REC709_PRIMARIES_XY};
 use glam::{DMat3, DVec3};
@@ -125,6 +125,70 @@ impl Spectrum {
     }
 }
 
+/// The direct spectral sum of a `Spectrum` laid out for many films: each sample's phase factors
+/// (`PhaseBin::factors`) and RGB weight one array each, so that a film's bin averages at every
+/// wavelength run in one vectorised pass (`airy::unpolarised_bin_averages`). Its colours are
+/// `Spectrum::film_rgb_at`'s but for the order of the sum.
+pub struct DirectSum<'a> {
+    spectrum: &'a Spectrum,
+    centre: Vec<f64>,
+    width: Vec<f64>,
+    weight: [Vec<f64>; 3],
+}
+
+impl<'a> DirectSum<'a> {
+    pub fn new(spectrum: &'a Spectrum) -> Self {
+        let (centre, width) =
+            spectrum.samples.iter().map(|s| PhaseBin::factors(s.lambda_nm, s.bin_nm)).unzip();
+        let weight = std::array::from_fn(|c| spectrum.samples.iter().map(|s| s.rgb_weight[c]).collect());
+        DirectSum { spectrum, centre, width, weight }
+    }
+
+    /// The bins' centres in phase per unit of `phase_nm` = 4 pi n2 cos(theta_2) d, one a sample.
+    pub fn centres(&self) -> &[f64] {
+        &self.centre
+    }
+
+    /// Linear RGB of a propagating film (`FilmAtAngle::propagating`'s series `airy`) whose bins
+    /// have phasors `z` = (real parts, imaginary parts), one a sample, at `phase_nm` times
+    /// `centres()`; `scratch` is reused.
+    pub fn rgb_from_phasors(
+        &self,
+        airy: (&AirySeries, &AirySeries),
+        phase_nm: f64,
+        z: (&[f64], &[f64]),
+        scratch: &mut Vec<f64>,
+    ) -> DVec3 {
+        scratch.resize(self.centre.len(), 0.0);
+        unpolarised_bin_averages(airy, phase_nm, (&self.centre, &self.width), z, scratch);
+        // Four partial sums a channel, so that the dot products vectorise.
+        DVec3::from_array(self.weight.each_ref().map(|w| {
+            let mut acc = [0.0; 4];
+            let (w_chunks, r_chunks) = (w.chunks_exact(4), scratch.chunks_exact(4));
+            let tail: f64 = w_chunks.remainder().iter().zip(r_chunks.remainder()).map(|(w, r)| w * r).sum();
+            for (w, r) in w_chunks.zip(r_chunks) {
+                for j in 0..4 {
+                    acc[j] += w[j] * r[j];
+                }
+            }
+            (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+        }))
+    }
+
+    /// `Spectrum::film_rgb_at`, faster.
+    pub fn film_rgb_at(&self, film: &FilmAtAngle, d_nm: f64) -> DVec3 {
+        match film.propagating() {
+            Some((phase_per_nm, s, p)) if d_nm > 0.0 => {
+                let phase_nm = phase_per_nm * d_nm;
+                let (z_im, z_re): (Vec<f64>, Vec<f64>) =
+                    self.centre.iter().map(|c| (phase_nm * c).sin_cos()).unzip();
+                self.rgb_from_phasors((&s, &p), phase_nm, (&z_re, &z_im), &mut Vec::new())
+            }
+            _ => self.spectrum.film_rgb_at(film, d_nm),
+        }
+    }
+}
+
 /// The wavelength whose spectral colour lies on the ray from `white_xy` through `xy` (CIE 15:2004,
 /// Sec. 9.1), found on the 1931 locus to 0.01 nm.
 pub fn dominant_wavelength(xy: [f64; 2], white_xy: [f64; 2]) -> f64 {
@@ -157,6 +221,33 @@ mod tests {
         let lambdas: Vec<f64> = spectrum.samples.iter().map(|s| s.lambda_nm).collect();
         for (got, want) in lambdas.iter().zip([611.3, 549.1, 464.3]) {
             assert!((got - want).abs() < 0.2, "{lambdas:?}");
+        }
+    }
+
+    /// The batched sum against the plain one, over the regimes a film can be in.
+    #[test]
+    fn the_direct_sum_gives_the_plain_sums_colours() {
+        let stacks = [
+            FilmStack::SOAP_BUBBLE,
+            FilmStack::OIL_ON_WATER,
+            FilmStack { eta_outer: 1.5, eta_film: 1.33, eta_inner: 1.0 },
+        ];
+        for spectrum in
+            [Spectrum::reference(Illuminant::D65), Spectrum::new(Illuminant::A, WavelengthGrid::Count(16))]
+        {
+            let sum = DirectSum::new(&spectrum);
+            for stack in stacks {
+                for cos in [1.0, 0.6, 0.3, 0.02, 1e-4, 0.0] {
+                    let film = stack.at(cos);
+                    for d_nm in [0.0, 0.5, 40.0, 333.0, 2000.0, 1e5] {
+                        let (got, want) = (sum.film_rgb_at(&film, d_nm), spectrum.film_rgb_at(&film, d_nm));
+                        assert!(
+                            (got - want).abs().max_element() < 1e-14,
+                            "{stack:?} cos {cos} d {d_nm}: {got} {want}"
+                        );
+                    }
+                }
+            }
         }
     }
 

@@ -8,7 +8,7 @@
 
 use crate::airy::{FilmAtAngle, PhaseBin, TAYLOR_TOLERANCE};
 use crate::lut::LutSpec;
-use crate::spectral::Spectrum;
+use crate::spectral::{DirectSum, Spectrum};
 use glam::DVec3;
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -41,10 +41,18 @@ impl Harmonics {
     pub fn new(film: &FilmAtAngle) -> Option<Harmonics> {
         let (phase_per_nm, s, p) = film.propagating()?;
         let ((b_s, q_s), (b_p, q_p)) = (s.fourier(), p.fourier());
-        let (qs, qp) = (q_s.norm(), q_p.norm());
-        // Eq. 21: the terms after the first M weigh at most |B| |q|^M / (1 - |q|) each polarisation.
-        let tail = |m: i32| b_s.norm() * qs.powi(m) / (1.0 - qs) + b_p.norm() * qp.powi(m) / (1.0 - qp);
-        let count = (0..=MAX_HARMONICS).find(|&m| tail(m as i32) <= 0.5 * TAYLOR_TOLERANCE)?;
+        let abs = |c: Complex64| c.norm_sqr().sqrt();
+        let (qs, qp) = (abs(q_s), abs(q_p));
+        // Eq. 21: the terms after the first M weigh at most |B| |q|^M / (1 - |q|) each polarisation,
+        // tail_s + tail_p; each step of M multiplies tail_s by |q_s| and tail_p by |q_p|.
+        let (mut tail_s, mut tail_p) = (abs(b_s) / (1.0 - qs), abs(b_p) / (1.0 - qp));
+        let mut count = 0;
+        while tail_s + tail_p > 0.5 * TAYLOR_TOLERANCE {
+            if count == MAX_HARMONICS {
+                return None;
+            }
+            (tail_s, tail_p, count) = (tail_s * qs, tail_p * qp, count + 1);
+        }
         let (mut term_s, mut term_p) = (b_s, b_p);
         let c: Vec<Complex64> = (0..count)
             .map(|_| {
@@ -54,7 +62,7 @@ impl Harmonics {
                 c_m
             })
             .collect();
-        let c_abs_sum: f64 = c.iter().map(|c| c.norm()).sum();
+        let c_abs_sum: f64 = c.iter().map(|&c| abs(c)).sum();
         let incoherent = 0.5 * (s.incoherent() + p.incoherent());
         (c_abs_sum <= MAX_COEFFICIENT_SUM).then_some(Harmonics { incoherent, phase_per_nm, c, c_abs_sum })
     }
@@ -130,11 +138,11 @@ impl SpectralTransform {
     }
 
     /// The direct sum's colour within its own bound (Eq. 20 where the film's harmonics allow,
-    /// `Spectrum::film_rgb_at` elsewhere), for a transform built from `spectrum`.
-    pub fn film_rgb_or_sum(&self, spectrum: &Spectrum, film: &FilmAtAngle, d_nm: f64) -> DVec3 {
+    /// the direct sum itself elsewhere), for a transform built from `sum`'s spectrum.
+    pub fn film_rgb_or_sum(&self, sum: &DirectSum, film: &FilmAtAngle, d_nm: f64) -> DVec3 {
         Harmonics::new(film)
             .and_then(|h| self.film_rgb(&h, d_nm))
-            .unwrap_or_else(|| spectrum.film_rgb_at(film, d_nm))
+            .unwrap_or_else(|| sum.film_rgb_at(film, d_nm))
     }
 
     /// Largest u the table reaches.
@@ -158,16 +166,12 @@ impl SpectralTransform {
             let x = (m + 1) as f64 * u_1 / self.du;
             let j = x as usize;
             let k = c_m * shift;
-            let kh = hermite_quintic(x - j as f64).map(|h| k * h);
+            let h = hermite_quintic(x - j as f64);
             let (g_a, g_b) = (&self.table[j], &self.table[j + 1]);
             for (out, (a, b)) in rgb.iter_mut().zip(g_a.iter().zip(g_b)) {
-                let re = |k: Complex64, g: Complex64| k.re * g.re - k.im * g.im;
-                *out += re(kh[0], a[0])
-                    + re(kh[1], a[1])
-                    + re(kh[2], a[2])
-                    + re(kh[3], b[0])
-                    + re(kh[4], b[1])
-                    + re(kh[5], b[2]);
+                // G_c at x, then Re[k G_c].
+                let g = a[0] * h[0] + a[1] * h[1] + a[2] * h[2] + b[0] * h[3] + b[1] * h[4] + b[2] * h[5];
+                *out += k.re * g.re - k.im * g.im;
             }
             shift *= shift_1;
         }
@@ -203,9 +207,9 @@ fn table_layout(bins: &[(f64, f64, DVec3)]) -> (f64, f64) {
 /// What the parts of a bake cost on one core, in ns (release build, this project's 2-core
 /// machine; only their ratios matter): a sample of the table, a harmonic of a texel, a texel of
 /// the direct sum.
-const TABLE_SAMPLE_NS: f64 = 9.5e3;
-const HARMONIC_NS: f64 = 60.0;
-const DIRECT_TEXEL_NS: f64 = 2.0e4;
+const TABLE_SAMPLE_NS: f64 = 9.0e3;
+const HARMONIC_NS: f64 = 30.0;
+const DIRECT_TEXEL_NS: f64 = 9.6e3;
 
 /// The harmonics of each row of a LUT of this spec, None where the row is summed directly: rows
 /// whose series is too long (Eq. 21), and those whose harmonics reach so far in u that extending
