@@ -162,10 +162,12 @@ pub struct AirySeries {
     b: Complex64,
     q: Complex64,
     q_abs: f64,
-    /// |B| (1 + |q|) / 12 and |B| P(|q|) / 960, over TAYLOR_TOLERANCE: the error bounds of the
-    /// point value and of the Taylor form in `bin_average`, but for their W and distance factors.
+    /// |B| (1 + |q|) / 12, |B| P_4(|q|) / 960 and |B| P_6(|q|) / 161280, over TAYLOR_TOLERANCE:
+    /// the error bounds of the point value, the Taylor form and the fourth-order form in
+    /// `bin_average`, but for their W and distance factors.
     point_bound: f64,
     taylor_bound: f64,
+    fourth_bound: f64,
     /// i B / q, the factor of the logarithms in the closed-form bin average.
     i_b_over_q: Complex64,
 }
@@ -180,7 +182,9 @@ impl AirySeries {
         let t_sq = t.norm_sqr();
         let a0 = r12 * r12 + t_sq / one_minus_q_sq;
         let b = t * r12 + q * (t_sq / one_minus_q_sq);
+        // The Eulerian polynomials P_4 and P_6 of the fourth and sixth derivatives' bounds.
         let eulerian = 1.0 + q_abs * (11.0 + q_abs * (11.0 + q_abs));
+        let eulerian_6 = 1.0 + q_abs * (57.0 + q_abs * (302.0 + q_abs * (302.0 + q_abs * (57.0 + q_abs))));
         AirySeries {
             a0,
             b,
@@ -188,6 +192,7 @@ impl AirySeries {
             q_abs,
             point_bound: b.norm() * (1.0 + q_abs) / (12.0 * TAYLOR_TOLERANCE),
             taylor_bound: b.norm() * eulerian / (960.0 * TAYLOR_TOLERANCE),
+            fourth_bound: b.norm() * eulerian_6 / (161280.0 * TAYLOR_TOLERANCE),
             i_b_over_q: if q == Complex64::ZERO { Complex64::ZERO } else { Complex64::i() * b / q },
         }
     }
@@ -204,14 +209,18 @@ impl AirySeries {
     }
 
     /// The mean of R(delta) over the bin's phase interval (Eq. 8). Where the interval is narrow
-    /// against the fringes, the point value R or the second-order Taylor form R + W^2 R'' / 24 is
-    /// within TAYLOR_TOLERANCE and needs no logarithm; elsewhere the closed-form integral
+    /// against the fringes, the point value R, the second-order Taylor form R + W^2 R'' / 24 or the
+    /// fourth-order form R + W^2 R'' / 24 + W^4 R'''' / 1920 is within TAYLOR_TOLERANCE and needs no
+    /// logarithm; elsewhere the closed-form integral
     /// A0 + 2 Re[B (i / q) (ln(1 - q z_b) - ln(1 - q z_a))] / W is used.
     ///
-    /// The bounds: averaging over width W leaves at most W^2 / 24 max|R''| of the point value and
-    /// W^4 / 1920 max|R''''| of the Taylor form. With g = z / (1 - q z), |g''| <= (1 + |q|) / m^3
-    /// and |g''''| <= P(|q|) / m^5 (P = 1 + 11|q| + 11|q|^2 + |q|^3), where m = |1 - q z| - |q| W / 2
-    /// bounds |1 - q z| from below over the bin: only bins near a sharp fringe's peak need logarithms.
+    /// The bounds: averaging over width W leaves at most W^2 / 24 max|R''| of the point value,
+    /// W^4 / 1920 max|R''''| of the Taylor form and W^6 / 322560 max|R''''''| of the fourth-order
+    /// form. With g = z / (1 - q z), the k-th derivative in delta is i^k z P_k(q z) / (1 - q z)^(k+1)
+    /// (P_k the Eulerian polynomial: P_2 = 1 + x, P_4 = 1 + 11x + 11x^2 + x^3,
+    /// P_6 = 1 + 57x + 302x^2 + 302x^3 + 57x^4 + x^5), so |g^(k)| <= P_k(|q|) / m^(k+1), where
+    /// m = |1 - q z| - |q| W / 2 bounds |1 - q z| from below over the bin: only bins near a sharp
+    /// fringe's peak need logarithms.
     #[inline(always)]
     pub fn bin_average(&self, bin: &PhaseBin) -> f64 {
         let one = Complex64::ONE;
@@ -230,6 +239,14 @@ impl AirySeries {
             // d^2/d delta^2 of z / (1 - q z) is -z (1 + q z) / (1 - q z)^3.
             let r_second = r * (one + qz) * inv * inv;
             self.a0 + 2.0 * (r.re - r_second.re * (w2 / 24.0))
+        } else if m > 0.0 && self.fourth_bound * w2 * w2 * w2 <= m3 * m3 * m {
+            let inv = den.conj() * den_sq.recip();
+            let r = self.b * bin.z * inv;
+            let r_second = r * (one + qz) * inv * inv;
+            // d^4/d delta^4 of z / (1 - q z) is z P_4(q z) / (1 - q z)^5.
+            let p_4 = one + qz * (11.0 + qz * (11.0 + qz));
+            let r_fourth = r * p_4 * inv * inv * inv * inv;
+            self.a0 + 2.0 * (r.re - r_second.re * (w2 / 24.0) + r_fourth.re * (w2 * w2 / 1920.0))
         } else {
             // Re[(i B / q) (ln u_b - ln u_a)] with u = 1 - q z at the two ends: one logarithm of
             // |u_b|^2 / |u_a|^2 and one angle of u_b conj(u_a). Both u have a positive real part
@@ -247,8 +264,8 @@ impl AirySeries {
 
     /// `bin_average`'s point value and Taylor form in real arithmetic, without branches: the one
     /// its bounds pick, clamped to [0, 1], and whether either bound holds (false where
-    /// `bin_average` takes the logarithms). The same operations in the same order, so the same
-    /// values.
+    /// `bin_average` needs its fourth-order form or the logarithms). The same operations in the
+    /// same order, so the same values.
     #[inline(always)]
     fn cheap_average(&self, z_re: f64, z_im: f64, w: f64) -> (f64, bool) {
         let w2 = w * w;
@@ -280,9 +297,9 @@ impl AirySeries {
 /// once, each polarisation clamped to [0, 1] as `FilmAtAngle::reflectance` clamps. Bin k has phasor
 /// e^{i delta_k} = `z_re[k]` + i `z_im[k]`, centre phase `phase_nm centre[k]` and width
 /// `phase_nm width[k]` (`PhaseBin::factors`). Every bin first takes the point value or the Taylor
-/// form, as `bin_average` chooses them, in one branch-free pass over plain arrays that the
-/// compiler vectorises; the few bins near a sharp fringe's peak, where either polarisation needs
-/// the logarithms, then go through `bin_average` itself. So each value is the one
+/// form, as `bin_average` chooses them, in one branch-free pass over plain arrays that the compiler
+/// vectorises; the few bins near a sharp fringe's peak, where either polarisation needs the
+/// fourth-order form or the logarithms, then go through `bin_average` itself. So each value is the one
 /// `FilmAtAngle::reflectance` gives.
 pub fn unpolarised_bin_averages(
     (s, p): (&AirySeries, &AirySeries),
@@ -564,6 +581,67 @@ mod tests {
         FilmStack { eta_outer: 1.5, eta_film: 1.33, eta_inner: 1.5 },
         FilmStack { eta_outer: 1.0, eta_film: 2.4, eta_inner: 1.5 },
     ];
+
+    /// Every form of `bin_average` (point value, Taylor, fourth order, logarithms) within
+    /// TAYLOR_TOLERANCE of the exact mean of R over the bin, the integral of Eq. 8 taken with
+    /// complex logarithms, on bins of every width from near a sharp fringe's peak to far from it.
+    #[test]
+    fn bin_averages_are_within_their_tolerance_of_the_integral() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        let mut forms = [0usize; 4];
+        let mut worst = [0.0f64; 4];
+        for stack in STACKS {
+            for &cos in &[1.0, 0.5, 0.05, 1e-3, 1e-5] {
+                let Some((_, s, p)) = stack.at(cos).propagating() else { continue };
+                for a in [s, p] {
+                    for _ in 0..20_000 {
+                        let width = 10f64.powf(rng.random_range(-4.0..0.5));
+                        // Half the bins near the peak of the fringe, where 1 - q z is smallest.
+                        let offset = if rng.random_bool(0.5) {
+                            10f64.powf(rng.random_range(-5.0..0.5))
+                                * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
+                        } else {
+                            rng.random_range(-PI..PI)
+                        };
+                        let delta = -a.q.arg() + offset;
+                        let bin = PhaseBin { delta, z: Complex64::from_polar(1.0, delta), width };
+                        let end = |side: f64| {
+                            (1.0 - a.q * Complex64::from_polar(1.0, delta + 0.5 * side * width)).ln()
+                        };
+                        let exact = if a.q == Complex64::ZERO {
+                            a.bin_average(&bin)
+                        } else {
+                            a.a0 + 2.0 * (Complex64::i() * a.b / a.q * (end(1.0) - end(-1.0))).re / width
+                        };
+                        let error = (a.bin_average(&bin) - exact).abs();
+                        assert!(
+                            error <= TAYLOR_TOLERANCE,
+                            "{stack:?} cos {cos} delta {delta} width {width}: {error}"
+                        );
+                        let w2 = width * width;
+                        let m = (1.0 - a.q * bin.z).norm() - 0.5 * a.q_abs * width;
+                        let form = if m > 0.0 && a.point_bound * w2 <= m.powi(3) {
+                            0
+                        } else if m > 0.0 && a.taylor_bound * w2 * w2 <= m.powi(5) {
+                            1
+                        } else if m > 0.0 && a.fourth_bound * w2 * w2 * w2 <= m.powi(7) {
+                            2
+                        } else {
+                            3
+                        };
+                        forms[form] += 1;
+                        worst[form] = worst[form].max(error);
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "bins by form (point, Taylor, fourth order, logarithms): {forms:?}, worst error {:?}",
+            worst.map(|w| format!("{w:.2e}"))
+        );
+        assert!(forms.iter().all(|&n| n > 1000), "{forms:?}");
+    }
 
     /// The batched bin averages, portable and AVX2, are `bin_average`'s values exactly: the same
     /// choice of form and the same operations, bin by bin.
