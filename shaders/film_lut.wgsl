@@ -23,23 +23,37 @@ fn lut_texel_and_weight(u: f32, n: u32) -> vec2<f32> {
     return vec2<f32>(i, x - i);
 }
 
-// Twin of `Lut::sample`: film `film`'s s light is in layer 2 film, its p light in the next.
+// Whether the LUT's texels are halves (one Rgba32Uint texel a film: s.r s.g | s.b p.r | p.g p.b)
+// or f32 bit patterns (two texels, in layers 2 film and 2 film + 1); `gpu::lut_words` packs them.
+override LUT_HALF: bool = true;
+
+// A film's s and p colour at one texel.
+fn lut_texel(texel: vec2<u32>, film: u32) -> FilmReflectance {
+    if LUT_HALF {
+        let w = textureLoad(lut_texture, texel, film, 0);
+        let a = unpack2x16float(w.x);
+        let b = unpack2x16float(w.y);
+        let c = unpack2x16float(w.z);
+        return FilmReflectance(vec3<f32>(a, b.x), vec3<f32>(b.y, c));
+    }
+    let w0 = bitcast<vec4<f32>>(textureLoad(lut_texture, texel, 2u * film, 0));
+    let w1 = bitcast<vec4<f32>>(textureLoad(lut_texture, texel, 2u * film + 1u, 0));
+    return FilmReflectance(w0.xyz, vec3<f32>(w0.w, w1.xy));
+}
+
+fn lut_lerp(a: FilmReflectance, b: FilmReflectance, t: f32) -> FilmReflectance {
+    return FilmReflectance(a.s + (b.s - a.s) * t, a.p + (b.p - a.p) * t);
+}
+
+// Twin of `Lut::sample`.
 fn lut_sample(film: u32, d_nm: f32, cos_theta: f32) -> FilmReflectance {
     let u = lut_axis_u(d_nm, params.lut_axes.x, params.lut_thickness_nm);
     let v = lut_axis_u(cos_theta, params.lut_axes.y, params.lut_cos);
     let tx = lut_texel_and_weight(u, params.lut_size.x);
     let ty = lut_texel_and_weight(v, params.lut_size.y);
-    let corner = vec2<u32>(u32(tx.x), u32(ty.x));
-    return FilmReflectance(lut_bilinear(corner, 2u * film, tx.y, ty.y), lut_bilinear(corner, 2u * film + 1u, tx.y, ty.y));
-}
-
-// The bilinear mean of the four texels from `corner` in `layer`, weights `wx` and `wy`.
-fn lut_bilinear(corner: vec2<u32>, layer: u32, wx: f32, wy: f32) -> vec3<f32> {
-    let t00 = textureLoad(lut_texture, corner, layer, 0).rgb;
-    let t10 = textureLoad(lut_texture, corner + vec2<u32>(1u, 0u), layer, 0).rgb;
-    let t01 = textureLoad(lut_texture, corner + vec2<u32>(0u, 1u), layer, 0).rgb;
-    let t11 = textureLoad(lut_texture, corner + vec2<u32>(1u, 1u), layer, 0).rgb;
-    let bottom = t00 + (t10 - t00) * wx;
-    let top = t01 + (t11 - t01) * wx;
-    return bottom + (top - bottom) * wy;
+    let x0 = u32(tx.x);
+    let y0 = u32(ty.x);
+    let bottom = lut_lerp(lut_texel(vec2<u32>(x0, y0), film), lut_texel(vec2<u32>(x0 + 1u, y0), film), tx.y);
+    let top = lut_lerp(lut_texel(vec2<u32>(x0, y0 + 1u), film), lut_texel(vec2<u32>(x0 + 1u, y0 + 1u), film), tx.y);
+    return lut_lerp(bottom, top, ty.y);
 }

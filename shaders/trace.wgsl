@@ -90,7 +90,7 @@ struct BvhNode {
 @group(0) @binding(1) var<storage, read> bubbles: array<Bubble>;
 @group(0) @binding(2) var env_texture: texture_2d<f32>;
 @group(0) @binding(3) var env_sampler: sampler;
-@group(0) @binding(4) var lut_texture: texture_2d_array<f32>;
+@group(0) @binding(4) var lut_texture: texture_2d_array<u32>;
 @group(0) @binding(5) var<storage, read> spectral_samples: array<SpectralSample>;
 @group(0) @binding(6) var<storage, read_write> output: array<u32>;
 @group(0) @binding(7) var<storage, read> tiles: array<u32>;

@@ -73,6 +73,19 @@ fn gpu_and_cpu_agree_from_the_lut() {
     assert_gpu_matches_cpu(&in_the_sky(Scene::builtin()), &s, 1.5, "LUT");
 }
 
+/// The renderer's half LUTs take one texel a film on the GPU, float ones two (`gpu::lut_words`):
+/// the second layout held to the CPU's reading.
+#[test]
+fn a_float_lut_renders_the_same_on_gpu_and_cpu() {
+    use thinfilm_bake::lut::{LutSpec, Precision};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("float.exr");
+    let spec = LutSpec { width: 256, height: 64, precision: Precision::Float, ..LutSpec::soap_default() };
+    thinfilm_bake::lut_file::write_lut(&path, &thinfilm_bake::bake::bake(&spec, &|_| {})).unwrap();
+    let s = Settings { lut: Some(path), ..settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty) };
+    assert_gpu_matches_cpu(&in_the_sky(Scene::builtin()), &s, 1.5, "float LUT");
+}
+
 /// The built-in scene as it is shipped, in the city photograph. The hardware sampler filters the
 /// environment with fixed-point weights where the CPU
 /// weighs in f32; on a photo's sharp texel-to-texel edges that moves a pixel by up to 2.9/255

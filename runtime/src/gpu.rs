@@ -9,6 +9,7 @@ use crate::reuse::Reuse;
 use bytemuck::Zeroable;
 use std::sync::mpsc;
 use thinfilm_bake::lut::Precision;
+use thinfilm_bake::Polarised;
 
 /// The shader, as the runtime loads it: the files are concatenated (WGSL declarations may come
 /// in any order).
@@ -97,7 +98,7 @@ impl Gpu {
         let spec = prepared.luts[0].spec;
         limit(
             "LUT layers (two per distinct film)",
-            lut_layers(prepared.luts.len(), spec.width, spec.height) as u64,
+            lut_layers(prepared.luts.len(), spec.precision, spec.width, spec.height) as u64,
             limits.max_texture_array_layers as u64,
         )?;
         // GLES 3.1 guarantees only four storage buffers to a compute shader; the tracer binds more.
@@ -280,6 +281,7 @@ pub fn shader_constants(prepared: &Prepared) -> Vec<(&'static str, f64)> {
         ("REFLECTION_TESTS", prepared.reflection_tests as u8 as f64),
         ("POLARISED", prepared.transport.polarised as u8 as f64),
         ("REFLECTED_BOUNCES", prepared.transport.reflected_bounces as f64),
+        ("LUT_HALF", (prepared.luts[0].spec.precision == Precision::Half) as u8 as f64),
     ]
 }
 
@@ -332,7 +334,11 @@ fn trace_bindings() -> [wgpu::BindingType; 9] {
         buffer(read),
         texture(true, wgpu::TextureViewDimension::D2),
         B::Sampler(wgpu::SamplerBindingType::Filtering),
-        texture(false, wgpu::TextureViewDimension::D2Array),
+        B::Texture {
+            sample_type: wgpu::TextureSampleType::Uint,
+            view_dimension: wgpu::TextureViewDimension::D2Array,
+            multisampled: false,
+        },
         buffer(read),
         buffer(Buf::Storage { read_only: false }),
         buffer(read),
@@ -461,14 +467,14 @@ fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     texture
 }
 
-/// Layers of the LUT texture array: two per film (its s and its p light), and never a count that a backend may create as
-/// anything but a 2D array. wgpu's GL backend cannot be told a texture's view dimension and
-/// guesses it from the layer count (wgpu-hal `gles::Texture::get_info_from_desc`; wgpu issues
-/// 2161, 4665, 7428): one layer makes a plain 2D texture, which the shader's `texture_2d_array`
-/// reads as zero (no film reflects), and a multiple of six on a square texture a cube map. The
-/// spare layer is never read.
-pub(crate) fn lut_layers(films: usize, width: usize, height: usize) -> u32 {
-    let layers = 2 * films as u32;
+/// Layers of the LUT texture array for `films` films of this precision (`lut_words`), and never
+/// a count that a backend may create as anything but a 2D array. wgpu's GL backend cannot be told
+/// a texture's view dimension and guesses it from the layer count (wgpu-hal
+/// `gles::Texture::get_info_from_desc`; wgpu issues 2161, 4665, 7428): one layer makes a plain 2D
+/// texture, which the shader's `texture_2d_array` reads as zero (no film reflects), and a multiple
+/// of six on a square texture a cube map. The spare layer is never read.
+pub(crate) fn lut_layers(films: usize, precision: Precision, width: usize, height: usize) -> u32 {
+    let layers = (films as u32 * lut_layers_per_film(precision)).max(2);
     if width == height && layers.is_multiple_of(6) {
         layers + 1
     } else {
@@ -476,18 +482,38 @@ pub(crate) fn lut_layers(films: usize, width: usize, height: usize) -> u32 {
     }
 }
 
-/// All films' LUTs as layers of one texture array, two a film, in the file's precision (read with
-/// `textureLoad`, so float LUTs need no filterable format).
+/// A film's six numbers (s RGB, then p RGB) as the 32-bit words of `Rgba32Uint` texels: three
+/// words of two halves each in one texel, or six f32 bit patterns over two texels (layers 2 i and
+/// 2 i + 1), as `lut_texel` unpacks them. One load a corner for the half LUTs the renderer ships.
+fn lut_words(t: &Polarised<[f32; 3]>, precision: Precision) -> Vec<[u32; 4]> {
+    let [a, b, c, d, e, f] = [t.s[0], t.s[1], t.s[2], t.p[0], t.p[1], t.p[2]];
+    match precision {
+        Precision::Half => {
+            let pack = |lo: f32, hi: f32| {
+                half::f16::from_f32(lo).to_bits() as u32 | (half::f16::from_f32(hi).to_bits() as u32) << 16
+            };
+            vec![[pack(a, b), pack(c, d), pack(e, f), 0]]
+        }
+        Precision::Float => vec![[a, b, c, d].map(f32::to_bits), [e.to_bits(), f.to_bits(), 0, 0]],
+    }
+}
+
+/// Texture layers a film takes (`lut_words`).
+fn lut_layers_per_film(precision: Precision) -> u32 {
+    match precision {
+        Precision::Half => 1,
+        Precision::Float => 2,
+    }
+}
+
+/// All films' LUTs as layers of one `Rgba32Uint` texture array (`lut_words`), read with
+/// `textureLoad` and filtered in the shader.
 pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     let spec = prepared.luts[0].spec;
-    let (format, texel_bytes) = match spec.precision {
-        Precision::Half => (wgpu::TextureFormat::Rgba16Float, 8),
-        Precision::Float => (wgpu::TextureFormat::Rgba32Float, 16),
-    };
     let size = wgpu::Extent3d {
         width: spec.width as u32,
         height: spec.height as u32,
-        depth_or_array_layers: lut_layers(prepared.luts.len(), spec.width, spec.height),
+        depth_or_array_layers: lut_layers(prepared.luts.len(), spec.precision, spec.width, spec.height),
     };
     let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("lut"),
@@ -495,51 +521,48 @@ pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format,
+        format: wgpu::TextureFormat::Rgba32Uint,
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
     });
-    // Film i's s light in layer 2 i, its p light in layer 2 i + 1 (`lut_sample`).
-    let halves = prepared.luts.iter().flat_map(|lut| {
-        [lut.texels.iter().map(|t| t.s).collect(), lut.texels.iter().map(|t| t.p).collect::<Vec<_>>()]
-    });
-    for (layer, texels) in halves.enumerate() {
-        let rgba = texels.iter().flat_map(|t| [t[0], t[1], t[2], 0.0]);
-        let bytes: Vec<u8> = match spec.precision {
-            Precision::Half => {
-                bytemuck::cast_slice(&rgba.map(half::f16::from_f32).collect::<Vec<_>>()).to_vec()
-            }
-            Precision::Float => bytemuck::cast_slice(&rgba.collect::<Vec<f32>>()).to_vec(),
-        };
-        gpu.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d { x: 0, y: 0, z: layer as u32 },
-                aspect: wgpu::TextureAspect::All,
-            },
-            &bytes,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(spec.width as u32 * texel_bytes),
-                rows_per_image: Some(spec.height as u32),
-            },
-            wgpu::Extent3d { depth_or_array_layers: 1, ..size },
-        );
+    let per_film = lut_layers_per_film(spec.precision);
+    for (film, lut) in prepared.luts.iter().enumerate() {
+        let words: Vec<Vec<[u32; 4]>> = lut.texels.iter().map(|t| lut_words(t, spec.precision)).collect();
+        for part in 0..per_film as usize {
+            let layer: Vec<[u32; 4]> = words.iter().map(|w| w[part]).collect();
+            gpu.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x: 0, y: 0, z: film as u32 * per_film + part as u32 },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                bytemuck::cast_slice(&layer),
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(spec.width as u32 * 16),
+                    rows_per_image: Some(spec.height as u32),
+                },
+                wgpu::Extent3d { depth_or_array_layers: 1, ..size },
+            );
+        }
     }
     texture
 }
 
 #[cfg(test)]
 mod tests {
-    use super::lut_layers;
+    use super::{lut_layers, lut_layers_per_film, Precision};
 
     #[test]
     fn the_lut_array_never_has_a_layer_count_a_backend_takes_for_another_kind() {
         for films in 1..=40 {
-            for (width, height) in [(1024, 256), (64, 64)] {
-                let layers = lut_layers(films, width, height);
-                assert!(layers as usize >= 2 * films, "{films} films: {layers} layers");
+            for ((width, height), precision) in
+                [(1024, 256), (64, 64)].into_iter().zip([Precision::Half, Precision::Float])
+            {
+                let layers = lut_layers(films, precision, width, height);
+                let needed = films * lut_layers_per_film(precision) as usize;
+                assert!(layers as usize >= needed.max(2), "{films} films: {layers} layers");
                 let cube_compatible = width == height && layers.is_multiple_of(6);
                 assert!(!cube_compatible, "{films} films, {width}x{height}: {layers} layers");
             }
