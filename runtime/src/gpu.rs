@@ -444,27 +444,42 @@ fn upload_env(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     });
     for (mip, level) in levels.iter().enumerate() {
         let halves: Vec<half::f16> = level.texels.iter().flatten().map(|&v| half::f16::from_f32(v)).collect();
-        gpu.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture,
-                mip_level: mip as u32,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
+        write_texels(
+            gpu,
+            &texture,
+            (mip as u32, 0),
             bytemuck::cast_slice(&halves),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(level.width as u32 * 8),
-                rows_per_image: Some(level.height as u32),
-            },
-            wgpu::Extent3d {
-                width: level.width as u32,
-                height: level.height as u32,
-                depth_or_array_layers: 1,
-            },
+            (level.width, level.height),
+            8,
         );
     }
     texture
+}
+
+/// Writes mip level `mip_level` of layer `layer`: `width` x `height` texels of `texel_bytes` each.
+fn write_texels(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    (mip_level, layer): (u32, u32),
+    bytes: &[u8],
+    (width, height): (usize, usize),
+    texel_bytes: u32,
+) {
+    gpu.queue.write_texture(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level,
+            origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+            aspect: wgpu::TextureAspect::All,
+        },
+        bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(width as u32 * texel_bytes),
+            rows_per_image: Some(height as u32),
+        },
+        wgpu::Extent3d { width: width as u32, height: height as u32, depth_or_array_layers: 1 },
+    );
 }
 
 /// Layers of the LUT texture array for `films` films of this precision (`lut_words`), and never
@@ -530,21 +545,8 @@ pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
         let words: Vec<Vec<[u32; 4]>> = lut.texels.iter().map(|t| lut_words(t, spec.precision)).collect();
         for part in 0..per_film as usize {
             let layer: Vec<[u32; 4]> = words.iter().map(|w| w[part]).collect();
-            gpu.queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &texture,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d { x: 0, y: 0, z: film as u32 * per_film + part as u32 },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                bytemuck::cast_slice(&layer),
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(spec.width as u32 * 16),
-                    rows_per_image: Some(spec.height as u32),
-                },
-                wgpu::Extent3d { depth_or_array_layers: 1, ..size },
-            );
+            let at = (0, film as u32 * per_film + part as u32);
+            write_texels(gpu, &texture, at, bytemuck::cast_slice(&layer), (spec.width, spec.height), 16);
         }
     }
     texture
