@@ -68,6 +68,12 @@ fn bad_input_is_refused_before_any_output() {
     );
     let out = render(dir.path(), &["--samples", "0"], &[]);
     assert!(text(&out.stderr).contains("--samples 0: expected 1..="), "{}", text(&out.stderr));
+    let out = render(dir.path(), &["--reflected-bounces", "0"], &[]);
+    assert!(
+        !out.status.success() && text(&out.stderr).contains("--reflected-bounces"),
+        "{}",
+        text(&out.stderr)
+    );
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 2, "only the scene and the runtime dir remain: {names:?}");
 }
