@@ -1,5 +1,5 @@
-//! `thinfilm-bench`: measures run time against error for every film method and writes
-//! bench.csv, bench.md and bench.png.
+//! `thinfilm-bench`: measures run time against error for every film method and transport option
+//! and writes bench.csv, bench.md and bench.png.
 
 use anyhow::{Context, Result};
 use clap::Parser;
@@ -13,8 +13,9 @@ use thinfilm_render::gpu::Gpu;
     name = "thinfilm-bench",
     version,
     about = "Measure run time against error for every film method (GPU and CPU cost per evaluation, \
-        GPU ms per frame, dE2000 against the spectral reference), frame cost for 1 to 3000 bubbles, \
-        and the gain of each skip; write bench.csv, bench.md and the plot bench.png"
+        GPU ms per frame, dE2000 against the spectral reference), the image error of every film method \
+        and transport option against the ground truth on the image scenes, frame cost for 1 to 3000 \
+        bubbles, and the gain of each skip; write bench.csv, bench.md and the plot bench.png"
 )]
 struct Args {
     /// Folder for bench.csv, bench.md and bench.png.
@@ -35,7 +36,7 @@ fn main() -> Result<()> {
     let markdown = tables::markdown(&report);
     let out_dir = &args.out_dir;
     std::fs::create_dir_all(out_dir).with_context(|| out_dir.display().to_string())?;
-    for (name, text) in [("bench.csv", tables::csv(&report.methods)), ("bench.md", markdown.clone())] {
+    for (name, text) in [("bench.csv", tables::csv(&report)), ("bench.md", markdown.clone())] {
         let path = out_dir.join(name);
         thinfilm_bake::atomic_file::write_atomically(&path, text.as_bytes())
             .with_context(|| path.display().to_string())?;

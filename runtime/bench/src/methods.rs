@@ -1,8 +1,9 @@
-//! Each film method measured alone and in a frame: CPU and GPU cost per evaluation, GPU cost per
-//! frame, and the error of its reflectance AOV against the CPU's direct 1 nm spectral sum.
+//! Each film method measured alone: CPU and GPU cost per evaluation, and the error of its
+//! reflectance AOV against the CPU's direct 1 nm spectral sum (its cost per frame is timed with
+//! the other configurations', `crate::run`).
 
 use crate::film_pass::film_pass;
-use crate::frames::{fastest, frame_ms_of, settings};
+use crate::frames::{fastest, settings};
 use crate::BenchError;
 use glam::DVec3;
 use std::path::{Path, PathBuf};
@@ -17,6 +18,28 @@ use thinfilm_render::gpu::{Gpu, GpuRenderer};
 use thinfilm_render::prepare::{Prepared, Settings};
 use thinfilm_render::render::render_cpu;
 use thinfilm_render::scene::Scene;
+use thinfilm_render::trace::Transport;
+
+/// One configuration the benchmark renders: a film method (and its LUT file, if not the built-in
+/// one) with a real-time transport.
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub name: String,
+    pub film: FilmMethod,
+    pub lut: Option<PathBuf>,
+    pub transport: Transport,
+}
+
+impl Config {
+    /// The benchmark's settings (`frames::settings`) for this configuration.
+    pub fn settings(&self, width: u32, height: u32, aov: Aov) -> Settings {
+        Settings {
+            lut: self.lut.clone(),
+            transport: self.transport,
+            ..settings(self.film, width, height, aov)
+        }
+    }
+}
 
 /// One film method's measurements.
 #[derive(Clone, Debug)]
@@ -24,7 +47,7 @@ pub struct Row {
     pub method: String,
     pub cpu_ns: f64,
     pub gpu_ns: f64,
-    /// At 1280x720 and 1920x1080, one sample per pixel.
+    /// At 1280x720 and 1920x1080, one sample per pixel (filled in by `crate::run`).
     pub frame_ms: [f64; 2],
     /// Mean, p99 and max dE2000 of the reflectance AOV.
     pub error: [f64; 3],
@@ -40,31 +63,33 @@ fn points(n: usize) -> Vec<[f32; 2]> {
         .collect()
 }
 
-/// The methods compared: each film method, and the LUT at several sizes and precisions.
-fn methods(dir: &Path) -> Result<Vec<(String, FilmMethod, Option<PathBuf>)>, BenchError> {
+/// The film methods compared, each with the default transport: each film method, and the LUT at
+/// several sizes and precisions (baked into `dir`; the built-in one has no file).
+pub fn film_configs(dir: &Path) -> Result<Vec<Config>, BenchError> {
+    let config = |name: String, film, lut| Config { name, film, lut, transport: Transport::DEFAULT };
     let mut list =
-        vec![("none".to_string(), FilmMethod::None, None), ("rgb3".into(), FilmMethod::Rgb3, None)];
+        vec![config("none".into(), FilmMethod::None, None), config("rgb3".into(), FilmMethod::Rgb3, None)];
     for n in [8, 16, 32, 81] {
-        list.push((format!("spectral:{n}"), FilmMethod::Spectral(Some(n)), None));
+        list.push(config(format!("spectral:{n}"), FilmMethod::Spectral(Some(n)), None));
     }
-    list.push(("spectral (471)".into(), FilmMethod::Spectral(None), None));
-    list.push(("belcour".into(), FilmMethod::Belcour, None));
+    list.push(config("spectral (471)".into(), FilmMethod::Spectral(None), None));
+    list.push(config("belcour".into(), FilmMethod::Belcour, None));
     let default = LutSpec::soap_default();
-    let name = |w: usize, h: usize, p: Precision| format!("lut {w}x{h} {}", p.name());
-    list.push((
-        format!("{} (default)", name(default.width, default.height, default.precision)),
-        FilmMethod::Lut,
-        None,
-    ));
+    let default_name = format!("{} (default)", lut_name(default.width, default.height, default.precision));
+    list.push(config(default_name, FilmMethod::Lut, None));
     for (w, h, precision) in
         [(256, 64, Precision::Half), (640, 192, Precision::Half), (2048, 512, Precision::Float)]
     {
         let spec = LutSpec { width: w, height: h, precision, ..LutSpec::soap_default() };
         let path = dir.join(format!("lut_{w}x{h}_{}.exr", precision.name()));
         lut_file::write_lut(&path, &bake_quietly(&spec))?;
-        list.push((name(w, h, precision), FilmMethod::Lut, Some(path)));
+        list.push(config(lut_name(w, h, precision), FilmMethod::Lut, Some(path)));
     }
     Ok(list)
+}
+
+fn lut_name(width: usize, height: usize, precision: Precision) -> String {
+    format!("lut {width}x{height} {}", precision.name())
 }
 
 pub fn bake_quietly(spec: &LutSpec) -> Lut {
@@ -108,8 +133,13 @@ fn aov_error(frame: &Frame, reference: &Frame, spectrum: &Spectrum) -> [f64; 3] 
     [mean, percentile(&errors, 0.99), percentile(&errors, 1.0)]
 }
 
-pub fn method_rows(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Vec<Row>, BenchError> {
-    let dir = tempfile::tempdir()?;
+/// The per-evaluation costs and the AOV error of each of `films`, frame times left at zero.
+pub fn method_rows(
+    gpu: &Gpu,
+    scene: &Scene,
+    films: &[Config],
+    log: &dyn Fn(&str),
+) -> Result<Vec<Row>, BenchError> {
     let (aov_w, aov_h) = (320, 180);
     let reference = render_cpu(
         &Prepared::new(scene, &settings(FilmMethod::Spectral(None), aov_w, aov_h, Aov::Reflectance))?,
@@ -118,30 +148,16 @@ pub fn method_rows(gpu: &Gpu, scene: &Scene, log: &dyn Fn(&str)) -> Result<Vec<R
     let spectrum = Spectrum::reference(Illuminant::D65);
     let gpu_points = points(1 << 20);
     let mut rows = Vec::new();
-    let methods = methods(dir.path())?;
-    for (name, method, lut) in &methods {
-        let method = *method;
-        log(&format!("measuring {name}"));
-        let with_lut = |s: Settings| Settings { lut: lut.clone(), ..s };
-        let prepared = Prepared::new(scene, &with_lut(settings(method, 64, 36, Aov::Beauty)))?;
-        let slow = matches!(method, FilmMethod::Spectral(_) | FilmMethod::Belcour);
+    for config in films {
+        log(&format!("measuring {}", config.name));
+        let prepared = Prepared::new(scene, &config.settings(64, 36, Aov::Beauty))?;
+        let slow = matches!(config.film, FilmMethod::Spectral(_) | FilmMethod::Belcour);
         let cpu_ns = cpu_ns_per_eval(&prepared.film_shading(), &points(if slow { 20_000 } else { 400_000 }));
         let gpu_ns = gpu_ns_per_eval(&film_pass(gpu, &prepared, &gpu_points)?, gpu_points.len())?;
-        let prepared = Prepared::new(scene, &with_lut(settings(method, aov_w, aov_h, Aov::Reflectance)))?;
+        let prepared = Prepared::new(scene, &config.settings(aov_w, aov_h, Aov::Reflectance))?;
         let frame = GpuRenderer::new(gpu, &prepared)?.render(0.0)?;
         let error = aov_error(&frame, &reference, &spectrum);
-        rows.push(Row { method: name.clone(), cpu_ns, gpu_ns, frame_ms: [0.0; 2], error });
-    }
-    // Frames last, every method taking its turn in each round, so that their ratios are fair.
-    for (k, (w, h)) in [(1280, 720), (1920, 1080)].into_iter().enumerate() {
-        log(&format!("frames at {w}x{h}"));
-        let all: Vec<Settings> = methods
-            .iter()
-            .map(|(_, method, lut)| Settings { lut: lut.clone(), ..settings(*method, w, h, Aov::Beauty) })
-            .collect();
-        for (row, ms) in rows.iter_mut().zip(frame_ms_of(gpu, scene, &all)?) {
-            row.frame_ms[k] = ms;
-        }
+        rows.push(Row { method: config.name.clone(), cpu_ns, gpu_ns, frame_ms: [0.0; 2], error });
     }
     Ok(rows)
 }

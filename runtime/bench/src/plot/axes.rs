@@ -22,9 +22,10 @@ pub(super) fn log_range(
 }
 
 /// Bold (labelled) and light tick values for a log axis over `decades` (log10 bounds): labels at
-/// the decades, plus at 2 and 5 times them when the axis spans under two decades.
+/// the decades, plus at 2 and 5 times them when the axis spans under two and a half decades (so
+/// that a few hundred to a few thousand ms still gets labels between its decades).
 pub(super) fn log_ticks(decades: &Range<f64>) -> (Vec<f64>, Vec<f64>) {
-    let few = decades.end - decades.start < 2.0;
+    let few = decades.end - decades.start < 2.5;
     let (lo, hi) = (10f64.powf(decades.start), 10f64.powf(decades.end));
     let (mut bold, mut light) = (Vec::new(), Vec::new());
     for k in decades.start.floor() as i32..=decades.end.ceil() as i32 {

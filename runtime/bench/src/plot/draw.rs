@@ -3,7 +3,7 @@
 use super::axes::{log_range, log_ticks, tick_label};
 use super::canvas::{font, Canvas};
 use super::placement::{least_crowded, Rect};
-use super::{PlotPoint, JND_COLOUR, MARKER_RADIUS, OTHER_COLOUR, PARETO_COLOUR};
+use super::{Panel, PlotPoint, JND_COLOUR, MARKER_RADIUS, OTHER_COLOUR, PARETO_COLOUR};
 use plotters::coord::combinators::{LogCoord, WithKeyPoints};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -21,17 +21,30 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
-pub(super) fn draw(points: &[PlotPoint], title: &str, canvas: Canvas<'_>) -> DrawResult<()> {
+pub(super) fn draw(panels: &[Panel], canvas: Canvas<'_>) -> DrawResult<()> {
     let root = canvas.into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
+    for (panel, area) in panels.iter().zip(root.split_evenly((panels.len(), 1))) {
+        draw_panel(&root, &area, panel)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
 
-    let mut chart = log_log_chart(&root, points, title)?;
+/// One panel, its chart on `area`; text goes on `root`, in the canvas's own pixels, which is what
+/// the chart's coordinates map to.
+fn draw_panel(
+    root: &DrawingArea<Canvas<'_>, Shift>,
+    area: &DrawingArea<Canvas<'_>, Shift>,
+    panel: &Panel,
+) -> DrawResult<()> {
+    let points = &panel.points[..];
+    let mut chart = log_log_chart(area, panel)?;
     let x_range = chart.x_range();
 
     let (px, py) = chart.plotting_area().get_pixel_range();
     let bounds = Rect { x0: px.start + 2, y0: py.start + 2, x1: px.end - 2, y1: py.end - 2 };
-    let marker_px: Vec<(i32, i32)> =
-        points.iter().map(|p| chart.backend_coord(&(p.ns_per_eval, p.max_de))).collect();
+    let marker_px: Vec<(i32, i32)> = points.iter().map(|p| chart.backend_coord(&(p.x, p.y))).collect();
     let (_, jnd_y) = chart.backend_coord(&(x_range.start, 1.0));
     // What labels and the legend should keep off, weighted: markers most, lines least.
     let mut taken: Vec<(Rect, i64)> =
@@ -85,13 +98,11 @@ pub(super) fn draw(points: &[PlotPoint], title: &str, canvas: Canvas<'_>) -> Dra
         taken.push((legend_box, TEXT));
     }
 
-    draw_labels(&root, points, &marker_px, &mut taken, &bounds)?;
+    draw_labels(root, points, &marker_px, &mut taken, &bounds)?;
 
     if !legend.is_empty() {
-        draw_legend(&root, legend_box, &legend, &legend_style, row_h)?;
+        draw_legend(root, legend_box, &legend, &legend_style, row_h)?;
     }
-
-    root.present().map_err(err)?;
     Ok(())
 }
 
@@ -99,13 +110,13 @@ pub(super) fn draw(points: &[PlotPoint], title: &str, canvas: Canvas<'_>) -> Dra
 /// the next one's time, then down to its error, outlining the region the front dominates.
 fn pareto_staircase(points: &[PlotPoint]) -> (Vec<&PlotPoint>, Vec<(f64, f64)>) {
     let mut front: Vec<&PlotPoint> = points.iter().filter(|p| p.pareto).collect();
-    front.sort_by(|a, b| a.ns_per_eval.total_cmp(&b.ns_per_eval));
+    front.sort_by(|a, b| a.x.total_cmp(&b.x));
     let mut stairs = Vec::new();
     for (i, p) in front.iter().enumerate() {
         if i > 0 {
-            stairs.push((p.ns_per_eval, front[i - 1].max_de));
+            stairs.push((p.x, front[i - 1].y));
         }
-        stairs.push((p.ns_per_eval, p.max_de));
+        stairs.push((p.x, p.y));
     }
     (front, stairs)
 }
@@ -186,21 +197,21 @@ fn draw_legend(
 
 /// Both axes logarithmic, padded around the data, with their grid and descriptions drawn.
 fn log_log_chart<'a, 'b>(
-    root: &'a DrawingArea<Canvas<'b>, Shift>,
-    points: &[PlotPoint],
-    title: &str,
+    area: &'a DrawingArea<Canvas<'b>, Shift>,
+    panel: &Panel,
 ) -> DrawResult<ChartContext<'a, Canvas<'b>, LogLog>> {
+    let points = &panel.points;
     // The right-hand padding leaves room for labels of the slowest configurations.
-    let xd = log_range(points.iter().map(|p| p.ns_per_eval), 0.15, 0.3, 1.0);
+    let xd = log_range(points.iter().map(|p| p.x), 0.15, 0.3, 1.0);
     // dE 1 is always on the axis: it is the line the rest of the plot is read against.
-    let yd = log_range(points.iter().map(|p| p.max_de).chain([1.0]), 0.2, 0.2, 1.0);
+    let yd = log_range(points.iter().map(|p| p.y).chain([1.0]), 0.2, 0.2, 1.0);
     let (x_bold, x_light) = log_ticks(&xd);
     let (y_bold, y_light) = log_ticks(&yd);
     let x_range = 10f64.powf(xd.start)..10f64.powf(xd.end);
     let y_range = 10f64.powf(yd.start)..10f64.powf(yd.end);
 
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, font(22.0))
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, font(22.0))
         .margin(18)
         .x_label_area_size(52)
         .y_label_area_size(78)
@@ -218,8 +229,8 @@ fn log_log_chart<'a, 'b>(
         .axis_desc_style(font(17.0))
         .x_label_formatter(&tick_label)
         .y_label_formatter(&tick_label)
-        .x_desc("GPU time per film evaluation (ns, log scale)")
-        .y_desc("max ΔE2000 vs 1 nm spectral reference (log scale)")
+        .x_desc(panel.x_desc.as_str())
+        .y_desc(panel.y_desc.as_str())
         .draw()
         .map_err(err)?;
     Ok(chart)
@@ -254,16 +265,15 @@ fn draw_markers(
     front: &[&PlotPoint],
 ) -> DrawResult<()> {
     chart
-        .draw_series(points.iter().filter(|p| !p.pareto).map(|p| {
-            Circle::new((p.ns_per_eval, p.max_de), MARKER_RADIUS, OTHER_COLOUR.filled().stroke_width(1))
-        }))
+        .draw_series(
+            points
+                .iter()
+                .filter(|p| !p.pareto)
+                .map(|p| Circle::new((p.x, p.y), MARKER_RADIUS, OTHER_COLOUR.filled().stroke_width(1))),
+        )
         .map_err(err)?;
     chart
-        .draw_series(
-            front
-                .iter()
-                .map(|p| Circle::new((p.ns_per_eval, p.max_de), MARKER_RADIUS, PARETO_COLOUR.filled())),
-        )
+        .draw_series(front.iter().map(|p| Circle::new((p.x, p.y), MARKER_RADIUS, PARETO_COLOUR.filled())))
         .map_err(err)?;
     Ok(())
 }

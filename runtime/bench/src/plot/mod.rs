@@ -1,7 +1,8 @@
-//! The film-method benchmark's "run time against error" plot, as a PNG: GPU nanoseconds per film
-//! evaluation (log x) against the worst CIEDE2000 difference from the 1 nm spectral reference (log y),
-//! one labelled marker per configuration, the Pareto front as a staircase, and the "just noticeable"
-//! line at dE 1.
+//! The benchmark's "run time against error" plot, as a PNG of panels one above the other, each a
+//! cost (log x: GPU nanoseconds per film evaluation, or GPU ms per frame) against a CIEDE2000
+//! error (log y: the film's against the 1 nm spectral reference, or the image's against the ground
+//! truth), one labelled marker per configuration, the Pareto front as a staircase, and the "just
+//! noticeable" line at dE 1.
 //!
 //! Text is drawn with DejaVu Sans embedded in the binary (`runtime/bench/data/fonts/`), rasterised with
 //! `ab_glyph`, so the plot comes out the same on every machine, with or without system fonts. plotters
@@ -21,8 +22,8 @@ use canvas::Canvas;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// Width and height of the PNG, in pixels.
-pub const PLOT_SIZE: (u32, u32) = (1000, 650);
+/// Width and height of one panel, in pixels: the PNG is as wide, and as high as its panels.
+pub const PANEL_SIZE: (u32, u32) = (1000, 650);
 
 /// The colour of the Pareto front's markers and staircase.
 pub const PARETO_COLOUR: RGBColor = RGBColor(214, 39, 40);
@@ -41,23 +42,41 @@ const FONT_FAMILY: &str = "sans-serif";
 pub struct PlotPoint {
     /// Shown beside the marker, e.g. "lut 1024x256 half (default)" or "spectral:81".
     pub label: String,
-    /// GPU time per film evaluation, in nanoseconds (x, log scale).
-    pub ns_per_eval: f64,
-    /// Worst CIEDE2000 difference from the 1 nm spectral reference (y, log scale).
-    pub max_de: f64,
+    /// Its cost (log scale), e.g. GPU ns per film evaluation.
+    pub x: f64,
+    /// Its CIEDE2000 error (log scale), e.g. the worst difference from the 1 nm spectral reference.
+    pub y: f64,
     /// Whether the point is on the Pareto front (no other point is both faster and more accurate).
     pub pareto: bool,
 }
 
+/// One chart of the plot: its title, what its axes show, and its points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    pub title: String,
+    pub x_desc: String,
+    pub y_desc: String,
+    pub points: Vec<PlotPoint>,
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
-    #[error("cannot plot {path}: no points to plot")]
-    NoPoints { path: PathBuf },
+    #[error("cannot plot {path}: panel {panel:?} has no points to plot")]
+    NoPoints { path: PathBuf, panel: String },
+    #[error("cannot plot {path}: no panels to plot")]
+    NoPanels { path: PathBuf },
     #[error(
-        "cannot plot {path}: point {index} ({label:?}) has {field} = {value}, which a log axis cannot \
-         show (it must be finite and > 0)"
+        "cannot plot {path}: in panel {panel:?}, point {index} ({label:?}) has {field} = {value}, which \
+         a log axis cannot show (it must be finite and > 0)"
     )]
-    InvalidPoint { path: PathBuf, index: usize, label: String, field: &'static str, value: f64 },
+    InvalidPoint {
+        path: PathBuf,
+        panel: String,
+        index: usize,
+        label: String,
+        field: &'static str,
+        value: f64,
+    },
     #[error("cannot plot {path}: the embedded font could not be loaded")]
     Font { path: PathBuf },
     #[error("cannot plot {path}: drawing failed: {message}")]
@@ -76,31 +95,37 @@ pub enum PlotError {
     },
 }
 
-/// Draws `points` as a run-time/error plot titled `title` and writes it to `path` as a PNG of
-/// [`PLOT_SIZE`]. Points must have finite, positive `ns_per_eval` and `max_de` (both axes are
-/// logarithmic); the first that does not is reported in the error, and nothing is written.
-pub fn plot_png(points: &[PlotPoint], title: &str, path: &Path) -> Result<(), PlotError> {
-    if points.is_empty() {
-        return Err(PlotError::NoPoints { path: path.to_owned() });
+/// Draws `panels` one above the other and writes them to `path` as a PNG, each panel
+/// [`PANEL_SIZE`]. Points must have finite, positive `x` and `y` (both axes are logarithmic); the
+/// first that does not is reported in the error, and nothing is written.
+pub fn plot_png(panels: &[Panel], path: &Path) -> Result<(), PlotError> {
+    if panels.is_empty() {
+        return Err(PlotError::NoPanels { path: path.to_owned() });
     }
-    for (index, p) in points.iter().enumerate() {
-        for (field, value) in [("ns_per_eval", p.ns_per_eval), ("max_de", p.max_de)] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(PlotError::InvalidPoint {
-                    path: path.to_owned(),
-                    index,
-                    label: p.label.clone(),
-                    field,
-                    value,
-                });
+    for panel in panels {
+        if panel.points.is_empty() {
+            return Err(PlotError::NoPoints { path: path.to_owned(), panel: panel.title.clone() });
+        }
+        for (index, p) in panel.points.iter().enumerate() {
+            for (field, value) in [("x", p.x), ("y", p.y)] {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(PlotError::InvalidPoint {
+                        path: path.to_owned(),
+                        panel: panel.title.clone(),
+                        index,
+                        label: p.label.clone(),
+                        field,
+                        value,
+                    });
+                }
             }
         }
     }
     let font = canvas::embedded_font().ok_or_else(|| PlotError::Font { path: path.to_owned() })?;
 
-    let (w, h) = PLOT_SIZE;
+    let (w, h) = (PANEL_SIZE.0, PANEL_SIZE.1 * panels.len() as u32);
     let mut rgb = vec![0u8; w as usize * h as usize * 3];
-    draw::draw(points, title, Canvas { inner: BitMapBackend::with_buffer(&mut rgb, PLOT_SIZE), font })
+    draw::draw(panels, Canvas { inner: BitMapBackend::with_buffer(&mut rgb, (w, h)), font })
         .map_err(|message| PlotError::Draw { path: path.to_owned(), message })?;
 
     let img = image::RgbImage::from_raw(w, h, rgb).expect("buffer is sized for the plot");
@@ -117,13 +142,13 @@ mod tests {
     use super::*;
     use image::GenericImageView;
 
+    fn panel(title: &str, points: Vec<PlotPoint>) -> Panel {
+        Panel { title: title.into(), x_desc: "cost".into(), y_desc: "error".into(), points }
+    }
+
     fn sample() -> Vec<PlotPoint> {
-        let p = |label: &str, ns: f64, de: f64, pareto: bool| PlotPoint {
-            label: label.to_string(),
-            ns_per_eval: ns,
-            max_de: de,
-            pareto,
-        };
+        let p =
+            |label: &str, x: f64, y: f64, pareto: bool| PlotPoint { label: label.to_string(), x, y, pareto };
         vec![
             p("lut 160x48 half", 9.0, 3.2, true),
             p("lut 320x96 half", 11.0, 0.9, true),
@@ -140,10 +165,12 @@ mod tests {
     fn writes_a_png_of_the_requested_size_that_is_not_blank() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("plot.png");
-        plot_png(&sample(), "film methods: GPU time against error", &path).unwrap();
+        let frames: Vec<PlotPoint> =
+            sample().into_iter().map(|p| PlotPoint { x: p.x * 10.0, y: p.y * 3.0, ..p }).collect();
+        plot_png(&[panel("film methods", sample()), panel("images", frames)], &path).unwrap();
 
         let img = image::open(&path).unwrap().to_rgb8();
-        assert_eq!(img.dimensions(), PLOT_SIZE);
+        assert_eq!(img.dimensions(), (PANEL_SIZE.0, 2 * PANEL_SIZE.1));
         let dark = img.pixels().filter(|p| p.0.iter().all(|&c| c < 80)).count();
         let pareto = img
             .pixels()
@@ -157,6 +184,13 @@ mod tests {
         assert!(dark > 2000, "only {dark} dark (text/axis) pixels");
         assert!(pareto > 300, "only {pareto} pixels of the Pareto colour");
         assert!(white > img.pixels().count() / 2, "background is not white");
+        // Each panel is drawn in its own half: both have their markers and text.
+        for half in 0..2 {
+            let y0 = half * PANEL_SIZE.1;
+            let view = img.view(0, y0, PANEL_SIZE.0, PANEL_SIZE.1);
+            let dark = view.pixels().filter(|(_, _, p)| p.0.iter().all(|&c| c < 80)).count();
+            assert!(dark > 1000, "panel {half}: only {dark} dark pixels");
+        }
         // Nothing but the plot in the directory: the temporary file was renamed, not left.
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
@@ -165,22 +199,25 @@ mod tests {
     fn refuses_points_a_log_axis_cannot_show() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("plot.png");
-        for (index, ns, de, field) in [
-            (2, 0.0, 1.0, "ns_per_eval"),
-            (5, -3.0, 1.0, "ns_per_eval"),
-            (0, f64::NAN, 1.0, "ns_per_eval"),
-            (7, f64::INFINITY, 1.0, "ns_per_eval"),
-            (3, 10.0, 0.0, "max_de"),
-            (4, 10.0, f64::NAN, "max_de"),
-            (6, 10.0, -1.0, "max_de"),
+        for (index, x, y, field) in [
+            (2, 0.0, 1.0, "x"),
+            (5, -3.0, 1.0, "x"),
+            (0, f64::NAN, 1.0, "x"),
+            (7, f64::INFINITY, 1.0, "x"),
+            (3, 10.0, 0.0, "y"),
+            (4, 10.0, f64::NAN, "y"),
+            (6, 10.0, -1.0, "y"),
         ] {
             let mut points = sample();
-            points[index].ns_per_eval = ns;
-            points[index].max_de = de;
-            let e = plot_png(&points, "bad", &path).unwrap_err();
+            points[index].x = x;
+            points[index].y = y;
+            let e = plot_png(&[panel("good", sample()), panel("bad", points.clone())], &path).unwrap_err();
             match &e {
-                PlotError::InvalidPoint { index: i, label, field: f, .. } => {
-                    assert_eq!((*i, label.as_str(), *f), (index, points[index].label.as_str(), field));
+                PlotError::InvalidPoint { panel, index: i, label, field: f, .. } => {
+                    assert_eq!(
+                        (panel.as_str(), *i, label.as_str(), *f),
+                        ("bad", index, points[index].label.as_str(), field)
+                    );
                 }
                 other => panic!("unexpected error {other:?}"),
             }
@@ -188,7 +225,9 @@ mod tests {
             assert!(msg.contains(&points[index].label) && msg.contains("plot.png"), "{msg}");
             assert!(!path.exists());
         }
-        assert!(matches!(plot_png(&[], "empty", &path), Err(PlotError::NoPoints { .. })));
+        assert!(matches!(plot_png(&[], &path), Err(PlotError::NoPanels { .. })));
+        let e = plot_png(&[panel("good", sample()), panel("empty", vec![])], &path).unwrap_err();
+        assert!(matches!(&e, PlotError::NoPoints { panel, .. } if panel == "empty"), "{e:?}");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 
@@ -196,7 +235,7 @@ mod tests {
     fn a_missing_directory_is_an_error_and_leaves_nothing() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("no-such-dir").join("plot.png");
-        let e = plot_png(&sample(), "t", &path).unwrap_err();
+        let e = plot_png(&[panel("t", sample())], &path).unwrap_err();
         assert!(matches!(e, PlotError::Write { .. }), "{e:?}");
         assert!(e.to_string().contains("no-such-dir"), "{e}");
         assert!(!path.exists() && !path.parent().unwrap().exists());
@@ -214,8 +253,8 @@ mod tests {
         assert_eq!(tick_label(&0.02), "0.02");
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("one.png");
-        let one = [PlotPoint { label: "only".into(), ns_per_eval: 50.0, max_de: 0.5, pareto: true }];
-        plot_png(&one, "one point", &path).unwrap();
-        assert_eq!(image::open(&path).unwrap().dimensions(), PLOT_SIZE);
+        let one = vec![PlotPoint { label: "only".into(), x: 50.0, y: 0.5, pareto: true }];
+        plot_png(&[panel("one point", one)], &path).unwrap();
+        assert_eq!(image::open(&path).unwrap().dimensions(), PANEL_SIZE);
     }
 }
