@@ -12,7 +12,7 @@ use thinfilm_render::gpu::{Gpu, GpuRenderer};
 use thinfilm_render::ground_truth::GroundTruth;
 use thinfilm_render::image_error::{first_crossing_cos, image_error, Grid, ImageError};
 use thinfilm_render::image_scenes::{image_scenes, ImageScene};
-use thinfilm_render::trace::Transport;
+use thinfilm_render::trace::{Transport, MAX_REFLECTED_BOUNCES};
 
 /// The image scenes are rendered at the renderer's default size, so that the real-time path reads
 /// the environment with the footprint of a real frame's pixels, and compared on a 64 x 36 grid of
@@ -74,7 +74,7 @@ pub fn transport_name(t: Transport) -> String {
 
 /// The built-in LUT (the one of `films` with no file) with each transport option other than the
 /// default, which `films` already has: the first real-time model, each of its two shortcuts
-/// alone, and more bounces.
+/// alone, fewer bounces and the most.
 pub fn transport_configs(films: &[Config]) -> Vec<Config> {
     let lut = films
         .iter()
@@ -85,7 +85,8 @@ pub fn transport_configs(films: &[Config]) -> Vec<Config> {
         Transport::SIMPLE,
         Transport { polarised: false, ..default },
         Transport { reflected_bounces: 1, ..default },
-        Transport { reflected_bounces: 6, ..default },
+        Transport { reflected_bounces: 3, ..default },
+        Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
     ]
     .into_iter()
     .map(|transport| Config { name: format!("lut, {}", transport_name(transport)), transport, ..lut.clone() })
@@ -186,9 +187,10 @@ mod tests {
             transports,
             [
                 Transport::SIMPLE,
-                Transport { polarised: false, reflected_bounces: 3 },
+                Transport { polarised: false, reflected_bounces: Transport::DEFAULT.reflected_bounces },
                 Transport { polarised: true, reflected_bounces: 1 },
-                Transport { polarised: true, reflected_bounces: 6 },
+                Transport { polarised: true, reflected_bounces: 3 },
+                Transport { polarised: true, reflected_bounces: MAX_REFLECTED_BOUNCES },
             ]
         );
         assert!(!transports.contains(&Transport::DEFAULT), "the default is a film method's row");
