@@ -69,9 +69,11 @@ const IMAGE_CSV_HEADER: [&str; 8] = [
 /// options, which only the frame and image columns measure), then the image error, worst over the
 /// scenes.
 pub fn csv(report: &Report) -> String {
+    // The csv writer quotes the cells that hold commas ("s and p apart, 6 bounces").
+    let mut out = csv::Writer::from_writer(Vec::new());
     let header =
         ["method", "transport"].into_iter().chain(HEADER[1..].iter().copied()).chain(IMAGE_CSV_HEADER);
-    let mut out = header.collect::<Vec<_>>().join(",") + "\n";
+    out.write_record(header).expect("writing to memory");
     let (methods, image) = (&report.methods, &report.image);
     let (methods_front, image_front) = (methods_front(methods), image_front(image));
     for (i, r) in image.iter().enumerate() {
@@ -87,9 +89,9 @@ pub fn csv(report: &Report) -> String {
         row.extend(w.interior.iter().chain(&w.rim).map(|v| format!("{v:.3}")));
         row.push(format!("{:.4}", w.luminance_bias));
         row.push(yes(image_front[i]));
-        out += &(row.join(",") + "\n");
+        out.write_record(&row).expect("writing to memory");
     }
-    out
+    String::from_utf8(out.into_inner().expect("writing to memory")).expect("the cells are UTF-8")
 }
 
 /// "mean / p99 / max".
@@ -239,5 +241,39 @@ mod tests {
         // A tie in error goes to the cheaper, a tie in cost to the more accurate; equals both stay.
         let front = pareto_front(&[(10.0, 1.0), (12.0, 1.0), (10.0, 2.0), (10.0, 1.0)]);
         assert_eq!(front, [true, false, false, true]);
+    }
+
+    #[test]
+    fn the_csv_has_one_field_per_column_though_cells_hold_commas() {
+        use thinfilm_render::image_error::{ImageError, RegionError};
+        use thinfilm_render::trace::Transport;
+        let region = RegionError { pixels: 4, mean: 0.5, p99: 1.0, max: 2.0 };
+        let error = ImageError { interior: region, rim: region, luminance_bias: 0.01 };
+        let image_row = |name: &str, transport| ImageRow {
+            name: name.into(),
+            transport,
+            frame_ms: 100.0,
+            scenes: vec![error],
+        };
+        let report = Report {
+            methods: vec![Row {
+                method: "lut".into(),
+                cpu_ns: 1.0,
+                gpu_ns: 2.0,
+                frame_ms: [100.0, 200.0],
+                error: [0.1, 0.2, 0.3],
+            }],
+            image: vec![image_row("lut", Transport::DEFAULT), image_row("lut, simple", Transport::SIMPLE)],
+            scaling: Vec::new(),
+            skips: Vec::new(),
+        };
+        let text = csv(&report);
+        let mut reader = csv::Reader::from_reader(text.as_bytes());
+        let columns = reader.headers().unwrap().len();
+        let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+        assert_eq!(rows.len(), 2);
+        assert!(rows.iter().all(|r| r.len() == columns), "{text}");
+        assert_eq!(&rows[1][0], "lut, simple");
+        assert_eq!(&rows[1][1], transport_name(Transport::SIMPLE));
     }
 }
