@@ -265,10 +265,11 @@ struct Split {
     transmitted: Weight,
 }
 
-// Twin of `Shaded::split`.
+// Twin of `Shaded::split`: a channel's reflectance above 1 (near grazing incidence) is capped at 1,
+// so that no crossing passes a negative share of it and a chord series R^k dies out.
 fn split_weight(s: Shaded, w: Weight) -> Split {
     let t = weight_turned(w, s.s_axis);
-    let r = s.reflectance;
+    let r = FilmReflectance(min(s.reflectance.s, vec3<f32>(1.0)), min(s.reflectance.p, vec3<f32>(1.0)));
     return Split(Weight(t.s * r.s, t.p * r.p, t.s_axis),
         Weight(t.s * (vec3<f32>(1.0) - r.s), t.p * (vec3<f32>(1.0) - r.p), t.s_axis));
 }
@@ -322,7 +323,7 @@ fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, st
     var w = weight;
     var radiance = vec3<f32>(0.0);
     for (var k = 0u; k < REFLECTED_BOUNCES; k++) {
-        if max(max_element3(w.s), max_element3(w.p)) < REFLECTED_CUT {
+        if max(max_element3(abs(w.s)), max_element3(abs(w.p))) < REFLECTED_CUT {
             break;
         }
         let hit = reflected_crossing(origin, dir, self_offset(from_bubble), from_bubble);

@@ -15,7 +15,7 @@ use thinfilm_render::image_scenes::{image_scenes, uniform_bubble, ImageScene};
 use thinfilm_render::prepare::{Prepared, Settings};
 use thinfilm_render::render::render_realtime_cpu_at;
 use thinfilm_render::scene::Scene;
-use thinfilm_render::trace::Transport;
+use thinfilm_render::trace::{Transport, MAX_REFLECTED_BOUNCES};
 use thinfilm_tests::{gpu, settings};
 
 /// A linear environment a + B dir: along a chord family its series sums in closed form.
@@ -238,8 +238,12 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
 /// rounding (they differ by p99 <= 0.07), so that a change that makes it worse fails: the
 /// two-tone sky's interior (measured 1.011) and rim (2.474) and the overlapping bubbles'
 /// interior (2.616). More bounces no longer change those much (8 against 6: within 0.13), the
-/// film is the exact film's to 0.01 and s and p are apart; what is left is most likely the RGB
-/// products of paths through several films, not yet measured apart.
+/// film is the exact film's to 0.01 and s and p are apart. Of the overlapping bubbles' interior
+/// (2.648 with the exact film), two shortcuts of the transport account for most, measured by
+/// undoing each in a diagnostic build: the truth with w_U and w_V dropped at every turn of frame,
+/// as Eq. M2 drops them, gives 1.898 (the worst pixels, through one bubble at cos 0.47 and the
+/// other at cos 0.93, go from 3.77 to under 1.6); the real-time path with the crossings of
+/// `trace_on` reflecting into followed rays rather than the environment gives 1.487; both, 0.969.
 const LUT_PATH_ERROR: [(f64, f64, f64); 5] =
     [(1.05, 2.5, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (2.65, 2.0, 0.005)];
 
@@ -311,6 +315,36 @@ fn where_the_lut_path_error_comes_from() {
             assert!(
                 e.interior.p99.max(e.rim.p99) > exact.interior.p99.max(exact.rim.p99),
                 "{}: {what} {e:?} against {exact:?}",
+                scene.name
+            );
+        }
+    }
+}
+
+#[test]
+fn the_most_reflected_bounces_are_no_worse_than_the_default() {
+    // More bounces send less of the light whole along one direction, so following the most a run
+    // may ask for brings each scene as close to the truth as the default does, or closer. Near
+    // grazing incidence a film's RGB reflectance can exceed 1 in one channel (the colour of a
+    // spectrum just under 1, outside the gamut); passed on as it is, a chord series R^k inside a
+    // bubble grew with k instead of dying out, and the overlapping bubbles' rim p99 went from 2.0
+    // at 6 bounces to 7.0 at 16.
+    eprintln!("| scene | path, bounces | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
+    for (scene, (truth, classes)) in image_scenes().iter().zip(truths()) {
+        let error = |bounces, path| {
+            let transport = Transport { reflected_bounces: bounces, ..Transport::DEFAULT };
+            let (frame, _) = render(scene, &image_settings(FilmMethod::Lut, transport), path);
+            let e = image_error(&frame, truth, classes, 1.0, Primaries::Rec709);
+            let name = if path == Path::Gpu { "GPU" } else { "CPU" };
+            eprintln!("{}", row(&format!("{} | {name}, {bounces}", scene.name), &e));
+            e
+        };
+        for path in [Path::RealTimeCpu, Path::Gpu] {
+            let (default, most) =
+                (error(Transport::DEFAULT.reflected_bounces, path), error(MAX_REFLECTED_BOUNCES, path));
+            assert!(
+                most.interior.p99 <= default.interior.p99 + 0.1 && most.rim.p99 <= default.rim.p99 + 0.1,
+                "{}: {most:?} at {MAX_REFLECTED_BOUNCES} bounces against {default:?}",
                 scene.name
             );
         }

@@ -85,10 +85,13 @@ struct Shaded {
 
 impl Shaded {
     /// The weights of the reflected and of the transmitted light, for the weight `w` of the ray
-    /// that met the film.
+    /// that met the film. Near grazing incidence a film's RGB reflectance can exceed 1 in a
+    /// channel (the out-of-gamut colour of a spectrum just under 1, bake/MODEL.md Eq. 11): it is
+    /// capped at 1 here, so that no crossing passes a negative share of a channel, and a chord
+    /// series R^k inside a bubble dies out instead of growing (Eq. M2). Twin of `split_weight`.
     fn split(&self, w: Weight) -> (Weight, Weight) {
         let w = w.turned(self.s_axis);
-        let r = self.reflectance;
+        let r = Polarised { s: self.reflectance.s.min(Vec3::ONE), p: self.reflectance.p.min(Vec3::ONE) };
         (w.times(r), w.times(Polarised { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p }))
     }
 }
@@ -173,7 +176,7 @@ impl Tracer<'_> {
         let (mut origin, mut dir, mut spread, mut from_bubble, mut w) = (origin, dir, spread, from_bubble, w);
         let mut radiance = Vec3::ZERO;
         for _ in 0..self.transport.reflected_bounces {
-            if w.s.max(w.p).max_element() < REFLECTED_CUT {
+            if w.s.abs().max(w.p.abs()).max_element() < REFLECTED_CUT {
                 break;
             }
             let offset = self_offset(&self.bubbles[from_bubble as usize]);
