@@ -26,9 +26,10 @@ override REFLECTION_TESTS: bool = true;
 // Output words per pixel: 2 (RGBA half) or 4 (RGBA f32).
 override OUTPUT_WORDS: u32 = 2u;
 // `Transport`: s and p carried apart (false: their mean at every crossing), and how many times a
-// reflected ray is reflected again at the first film it meets (runtime/MODEL.md Eq. M4).
+// reflected ray is reflected again at the first film it meets (runtime/MODEL.md Eq. M4); the
+// defaults are `Transport::DEFAULT`'s.
 override POLARISED: bool = true;
-override REFLECTED_BOUNCES: u32 = 1u;
+override REFLECTED_BOUNCES: u32 = 6u;
 
 struct Params {
     origin: vec3<f32>,

@@ -233,12 +233,12 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
 }
 
 /// Bounds on the real-time LUT path against the ground truth, per scene (in `image_scenes`'
-/// order): interior p99, rim p99 and |luminance bias|. The goals (interior 1.0, rim 2.0,
-/// bias 0.5%) where they are met; where not, the measured value with a margin for the twins'
-/// rounding (they differ by p99 <= 0.07), so that a change that makes it worse fails: the
-/// two-tone sky's interior (measured 1.011) and rim (2.474) and the overlapping bubbles'
-/// interior (2.616). More bounces no longer change those much (8 against 6: within 0.13), the
-/// film is the exact film's to 0.01 and s and p are apart. Of the overlapping bubbles' interior
+/// order): interior p99, rim p99 and |luminance bias|. The aims (interior 1.0, rim 2.0, bias
+/// 0.5%) where they are met; where not, the measured value with a margin for the twins' rounding
+/// (they differ by p99 <= 0.07), so that a change that makes it worse fails: the two-tone sky's
+/// interior (measured 1.011) and rim (2.474) and the overlapping bubbles' interior (2.616). The
+/// film is the exact film's to 0.04 there and s and p are apart; more bounces leave the
+/// interiors within 0.05 and lower the two-tone rim (1.767 at 16, the test below). Of the overlapping bubbles' interior
 /// (2.648 with the exact film), two shortcuts of the transport account for most, measured by
 /// undoing each in a diagnostic build: the truth with w_U and w_V dropped at every turn of frame,
 /// as Eq. M2 drops them, gives 1.898 (the worst pixels, through one bubble at cos 0.47 and the

@@ -500,16 +500,17 @@ pub(crate) fn lut_layers(films: usize, precision: Precision, width: usize, heigh
 /// A film's six numbers (s RGB, then p RGB) as the 32-bit words of `Rgba32Uint` texels: three
 /// words of two halves each in one texel, or six f32 bit patterns over two texels (layers 2 i and
 /// 2 i + 1), as `lut_texel` unpacks them. One load a corner for the half LUTs the renderer ships.
-fn lut_words(t: &Polarised<[f32; 3]>, precision: Precision) -> Vec<[u32; 4]> {
+/// The texels beyond `lut_layers_per_film` are zero.
+fn lut_words(t: &Polarised<[f32; 3]>, precision: Precision) -> [[u32; 4]; 2] {
     let [a, b, c, d, e, f] = [t.s[0], t.s[1], t.s[2], t.p[0], t.p[1], t.p[2]];
     match precision {
         Precision::Half => {
             let pack = |lo: f32, hi: f32| {
                 half::f16::from_f32(lo).to_bits() as u32 | (half::f16::from_f32(hi).to_bits() as u32) << 16
             };
-            vec![[pack(a, b), pack(c, d), pack(e, f), 0]]
+            [[pack(a, b), pack(c, d), pack(e, f), 0], [0; 4]]
         }
-        Precision::Float => vec![[a, b, c, d].map(f32::to_bits), [e.to_bits(), f.to_bits(), 0, 0]],
+        Precision::Float => [[a, b, c, d].map(f32::to_bits), [e.to_bits(), f.to_bits(), 0, 0]],
     }
 }
 
@@ -542,7 +543,7 @@ pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
     });
     let per_film = lut_layers_per_film(spec.precision);
     for (film, lut) in prepared.luts.iter().enumerate() {
-        let words: Vec<Vec<[u32; 4]>> = lut.texels.iter().map(|t| lut_words(t, spec.precision)).collect();
+        let words: Vec<[[u32; 4]; 2]> = lut.texels.iter().map(|t| lut_words(t, spec.precision)).collect();
         for part in 0..per_film as usize {
             let layer: Vec<[u32; 4]> = words.iter().map(|w| w[part]).collect();
             let at = (0, film as u32 * per_film + part as u32);

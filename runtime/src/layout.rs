@@ -148,14 +148,9 @@ mod tests {
 
     /// The value of the WGSL `const NAME: u32`.
     fn shader_u32(module: &naga::Module, name: &str) -> u32 {
-        let (_, constant) = module
-            .constants
-            .iter()
-            .find(|(_, c)| c.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("the shader declares {name}"));
-        match module.global_expressions[constant.init] {
-            naga::Expression::Literal(naga::Literal::U32(v)) => v,
-            ref other => panic!("{name} is {other:?}, not a u32 literal"),
+        match shader_literal(module, name) {
+            naga::Literal::U32(v) => v,
+            other => panic!("{name} is {other:?}, not a u32"),
         }
     }
 
@@ -176,6 +171,39 @@ mod tests {
         assert_eq!(code("AOV_REFLECTANCE"), Aov::Reflectance.code());
         assert_eq!(code("LUT_AXIS_LINEAR"), Axis::Linear.code());
         assert_eq!(code("LUT_AXIS_SQRT"), Axis::Sqrt.code());
+    }
+
+    /// The literal a WGSL `const` or `override` named `name` starts as.
+    fn shader_literal(module: &naga::Module, name: &str) -> naga::Literal {
+        let init = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .map(|(_, c)| c.init)
+            .or_else(|| {
+                module
+                    .overrides
+                    .iter()
+                    .find(|(_, o)| o.name.as_deref() == Some(name))
+                    .and_then(|(_, o)| o.init)
+            })
+            .unwrap_or_else(|| panic!("the shader declares {name} with a value"));
+        match module.global_expressions[init] {
+            naga::Expression::Literal(literal) => literal,
+            ref other => panic!("{name} is {other:?}, not a literal"),
+        }
+    }
+
+    #[test]
+    fn shader_transport_constants_match_the_rust_ones() {
+        use crate::trace::{Transport, MAX_CROSSINGS, REFLECTED_CUT};
+        use naga::Literal;
+        let module = naga::front::wgsl::parse_str(crate::gpu::SHADER_SOURCE).expect("the shader parses");
+        let literal = |name| shader_literal(&module, name);
+        assert_eq!(literal("MAX_CROSSINGS"), Literal::U32(MAX_CROSSINGS));
+        assert_eq!(literal("REFLECTED_CUT"), Literal::F32(REFLECTED_CUT));
+        assert_eq!(literal("POLARISED"), Literal::Bool(Transport::DEFAULT.polarised));
+        assert_eq!(literal("REFLECTED_BOUNCES"), Literal::U32(Transport::DEFAULT.reflected_bounces));
     }
 
     #[test]
