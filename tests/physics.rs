@@ -192,41 +192,133 @@ fn thick_films_converge_to_the_incoherent_sum() {
     }
 }
 
-/// Where thick films become colourless under the 1 nm reference (MODEL.md, Eq. 23): the thickness
-/// past which the direct sum stays within dE2000 0.01 of the incoherent sum at every angle,
-/// scanned from 2 um to 3 mm. The colour falls under 0.01 within a few tens of micrometres, then
-/// comes back near the alias thickness lambda^2 / (2 n2 cos(theta_2) dl), where neighbouring
-/// samples' phases differ by 2 pi and the steps of the binned spectrum show.
+/// Where thick films become colourless (MODEL.md, Eq. 23): the thickness past which a film stays
+/// within dE2000 0.01 of the incoherent sum at every angle, scanned from 2 um to 6 mm, under two
+/// readings of the same 1 nm tables. The binned reference (Eq. 8) falls under 0.01 within a few
+/// tens of micrometres, then comes back near the alias thickness lambda^2 / (2 n2 cos(theta_2) dl),
+/// where neighbouring samples' phases differ by 2 pi and the steps of the binned spectrum show.
+/// The same samples joined linearly (a continuous spectral density) keep decaying: the limit a
+/// table's thickness axis could stop at is tens of micrometres, not millimetres.
 #[test]
 fn thick_films_reach_the_incoherent_limit_only_past_the_sampling_alias() {
     let spectrum = Spectrum::reference(Illuminant::D65);
+    let joined = JoinedSpectrum::new(&spectrum);
     let cosines = [1.0, 0.7, 0.4, 0.2, 0.1, 0.05, 0.02, 0.005];
-    // The largest dE2000 from the incoherent sum over [d, 1.2 d] and every angle.
+    // The largest dE2000 from the incoherent sum over [d, 1.2 d] and every angle, for the binned
+    // reference and for the joined spectrum.
     let worst_from = |stack: FilmStack, d_nm: f64| {
-        let mut worst = 0.0f64;
+        let mut worst = [0.0f64; 2];
         for cos in cosines {
             let film = stack.at(cos);
-            let (_, s, p) = film.propagating().expect("a real phase at these angles");
+            let (phase_per_nm, s, p) = film.propagating().expect("a real phase at these angles");
             let incoherent = glam::DVec3::splat(0.5 * (s.incoherent() + p.incoherent()));
             for k in 0..24 {
-                let rgb = spectrum.film_rgb_at(&film, d_nm * (1.0 + 0.2 * k as f64 / 24.0));
-                worst = worst.max(spectrum.delta_e(rgb, incoherent));
+                let d = d_nm * (1.0 + 0.2 * k as f64 / 24.0);
+                let joined = joined.film_rgb(phase_per_nm * d, [s.fourier(), p.fourier()], incoherent);
+                let rgb = [spectrum.film_rgb_at(&film, d), joined];
+                for (w, rgb) in worst.iter_mut().zip(rgb) {
+                    *w = w.max(spectrum.delta_e(rgb, incoherent));
+                }
             }
         }
         worst
     };
     for (stack, name) in [(FilmStack::SOAP_BUBBLE, "soap"), (FilmStack::OIL_ON_WATER, "oil on water")] {
-        let scan: Vec<(f64, f64)> =
+        let scan: Vec<(f64, [f64; 2])> =
             (0..45).map(|i| 2000.0 * 1.2f64.powi(i)).map(|d| (d, worst_from(stack, d))).collect();
-        let limit = scan.iter().rev().find(|(_, de)| *de >= 0.01).map_or(2000.0, |(d, _)| 1.2 * d);
-        let worst_in = |range: std::ops::Range<f64>| {
-            scan.iter().filter(|(d, _)| range.contains(d)).map(|s| s.1).fold(0.0, f64::max)
+        let limit =
+            |kind: usize| scan.iter().rev().find(|(_, de)| de[kind] >= 0.01).map_or(2000.0, |(d, _)| 1.2 * d);
+        let worst_in = |range: std::ops::Range<f64>, kind: usize| {
+            scan.iter().filter(|(d, _)| range.contains(d)).map(|s| s.1[kind]).fold(0.0, f64::max)
         };
-        let (before, revival) = (worst_in(2.5e4..4.5e4), worst_in(5e4..2.5e5));
+        let (before, revival) = (worst_in(2.5e4..4.5e4, 0), worst_in(5e4..2.5e5, 0));
+        let (binned, continuous) = (limit(0), limit(1));
         eprintln!(
-            "{name}: dE2000 from the incoherent sum at most {before:.4} over 25-45 um, back to \
-             {revival:.4} over 50-250 um, under 0.01 for good past {limit:.0} nm"
+            "{name}, 1 nm bins: dE2000 from the incoherent sum at most {before:.4} over 25-45 um, back \
+             to {revival:.4} over 50-250 um, under 0.01 for good past {binned:.0} nm; joined \
+             linearly: {:.4} over 50-250 um, under 0.01 for good past {continuous:.0} nm",
+            worst_in(5e4..2.5e5, 1)
         );
-        assert!(revival > 2.0 * before && limit > 2.5e5, "{name}: {scan:?}");
+        assert!(revival > 2.0 * before && binned > 2.5e5, "{name}: {scan:?}");
+        assert!(continuous < 5e4 && worst_in(5e4..6e6, 1) < 0.01, "{name}: {scan:?}");
+    }
+}
+
+/// The 1 nm samples read as a continuous spectrum: the spectral density in wavenumber kappa joined
+/// linearly between the samples' kappa_j = 1 / lambda_j (each sample's weight w_j spread over the
+/// hat that rises from its lower neighbour's kappa to kappa_j and falls to its upper one's, the
+/// ends falling to zero one step beyond the tables). A film's colour is then Eq. 20 with F_c the
+/// exact transform of that density: the hat of half-widths a, b has transform
+/// e^{i u kappa_j} (2 / (a + b)) (a psi(-u a) + b psi(u b)), psi(x) = (1 + i x - e^{i x}) / x^2.
+struct JoinedSpectrum {
+    /// (kappa_j, a_j, b_j, w_j) per sample.
+    hats: Vec<(f64, f64, f64, glam::DVec3)>,
+    white: glam::DVec3,
+}
+
+impl JoinedSpectrum {
+    fn new(spectrum: &Spectrum) -> Self {
+        let hats = spectrum
+            .samples
+            .iter()
+            .map(|s| {
+                let kappa = 1.0 / s.lambda_nm;
+                let a = kappa - 1.0 / (s.lambda_nm + s.bin_nm);
+                let b = 1.0 / (s.lambda_nm - s.bin_nm) - kappa;
+                (kappa, a, b, s.rgb_weight)
+            })
+            .collect();
+        JoinedSpectrum { hats, white: spectrum.samples.iter().map(|s| s.rgb_weight).sum() }
+    }
+
+    fn transform(&self, u: f64) -> [Complex64; 3] {
+        let psi = |x: f64| {
+            if x.abs() < 1e-3 {
+                Complex64::new(0.5 - x * x / 24.0, x / 6.0)
+            } else {
+                (Complex64::new(1.0, x) - Complex64::from_polar(1.0, x)) / (x * x)
+            }
+        };
+        let mut f = [Complex64::ZERO; 3];
+        for &(kappa, a, b, w) in &self.hats {
+            let hat = Complex64::from_polar(2.0 / (a + b), u * kappa) * (psi(-u * a) * a + psi(u * b) * b);
+            for (f, w) in f.iter_mut().zip(w.to_array()) {
+                *f += hat * w;
+            }
+        }
+        f
+    }
+
+    /// Eq. 20 for unpolarised light, A0 F_c(0) + Re[sum_m C_m F_c(m u_1)] with
+    /// C_m = B_s q_s^(m-1) + B_p q_p^(m-1), from the film's (B, q) for s and p. The sum stops where
+    /// the rest is below 1e-7: past m the coefficients weigh at most sum |B| |q|^m / (1 - |q|) and
+    /// |F_c(m u_1)| is at most sum_j |w_j| min(1, 4 / ((m u_1)^2 a_j b_j)).
+    fn film_rgb(
+        &self,
+        u_1: f64,
+        fourier: [(Complex64, Complex64); 2],
+        incoherent: glam::DVec3,
+    ) -> glam::DVec3 {
+        let mut rgb = self.white * incoherent;
+        let mut terms = fourier.map(|(b, _)| b);
+        for m in 1.. {
+            let u = m as f64 * u_1;
+            let c_m = terms[0] + terms[1];
+            for (channel, f) in self.transform(u).iter().enumerate() {
+                rgb[channel] += (c_m * f).re;
+            }
+            for (term, (_, q)) in terms.iter_mut().zip(fourier) {
+                *term *= q;
+            }
+            let tail: f64 = terms.iter().zip(fourier).map(|(t, (_, q))| t.norm() / (1.0 - q.norm())).sum();
+            if tail * self.transform_bound(u) < 1e-7 {
+                break;
+            }
+        }
+        rgb
+    }
+
+    fn transform_bound(&self, u: f64) -> f64 {
+        self.hats.iter().map(|&(_, a, b, w)| w.abs().max_element() * (4.0 / (u * u * a * b)).min(1.0)).sum()
     }
 }
