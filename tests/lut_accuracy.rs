@@ -65,3 +65,44 @@ fn an_acescg_lut_meets_the_same_goals_back_in_xyz() {
     assert!(error.main.max <= 0.1, "cos >= 0.02: {} at {:?}", error.main, error.main.worst);
     assert!(error.grazing.max <= 1.0, "cos < 0.02: {} at {:?}", error.grazing, error.grazing.worst);
 }
+
+/// A table for films to 1 mm stops at the stack's coherence limit and hands thicker films the
+/// incoherent sum (MODEL.md Eq. 24): read as the renderer reads it, at 10 um (within the table),
+/// 100 um and 1 mm (beyond it), its colours are the direct sum's within the LUT goals' 0.05, for s
+/// and p light at angles from normal to near grazing incidence.
+#[test]
+fn a_table_for_films_to_a_millimetre_meets_the_goals_at_10_um_100_um_and_1_mm() {
+    use thinfilm_bake::sizing::{coherent_range, for_range};
+    use thinfilm_bake::FilmStack;
+    for stack in [FilmStack::SOAP_BUBBLE, FilmStack::OIL_ON_WATER] {
+        let base = LutSpec { height: 64, stack, ..LutSpec::soap_default() };
+        let ((min, max), incoherent_tail) = coherent_range(&base, (0.0, 1e6), &[stack]);
+        assert!(incoherent_tail && min == 0.0 && (1e4..6e4).contains(&max), "{stack:?}: {max}");
+        let lut = bake::bake(&LutSpec { incoherent_tail, ..for_range(&base, (min, max)) }, &|_| {});
+        let reference = Spectrum::reference(base.illuminant);
+        let mut worst = [0.0f64; 3];
+        for (k, d_nm) in [1e4, 1e5, 1e6].into_iter().enumerate() {
+            for cos in [1.0, 0.7, 0.4, 0.2, 0.1, 0.05, 0.02] {
+                let want = reference.film_rgb_polarised_at(&stack.at(cos), d_nm);
+                let got = lut.sample(d_nm as f32, cos as f32);
+                for (got, want) in [(got.s, want.s), (got.p, want.p)] {
+                    let got = glam::DVec3::from_array(got.map(f64::from));
+                    worst[k] = worst[k].max(reference.delta_e(got, want));
+                }
+            }
+        }
+        eprintln!(
+            "{stack:?}: table to {max:.0} nm ({} samples), worst dE2000 {:.4} at 10 um, {:.4} at 100 um, \
+             {:.4} at 1 mm",
+            lut.spec.width, worst[0], worst[1], worst[2]
+        );
+        assert!(worst.iter().all(|&w| w <= 0.05), "{stack:?}: {worst:?}");
+        // Beyond the table the sampler returns its last column, the incoherent sum, as it is.
+        for cos in [1.0f32, 0.3] {
+            let limit = thinfilm_bake::coherence::incoherent(&stack, cos as f64);
+            let far = lut.sample(1e7, cos);
+            assert_eq!(far, lut.sample(max as f32 * 1.5, cos));
+            assert!((far.s[1] as f64 - limit.s).abs() < 1e-3 * limit.s.max(1e-3), "{far:?} {limit:?}");
+        }
+    }
+}

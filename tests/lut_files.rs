@@ -41,16 +41,16 @@ fn round_trip_keeps_every_texel_and_parameter() {
 fn a_lut_of_an_earlier_version_is_refused_and_other_primaries_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     let lut = small_lut(Precision::Half);
-    // Versions 1 and 2 hold the mean of s and p only, which cannot be split again.
-    for version in [1, 2] {
-        let old = header_text(&lut.spec).replace("version = 3", &format!("version = {version}"));
+    // Versions 1 and 2 hold the mean of s and p only, which cannot be split again; version 3
+    // integrated the spectrum in boxes.
+    for (version, reason) in
+        [(1, "holds the mean of s and p only"), (2, "holds the mean of s and p only"), (3, "in boxes")]
+    {
+        let old = header_text(&lut.spec).replace("version = 4", &format!("version = {version}"));
         let path = dir.path().join(format!("v{version}.exr"));
         write_exr(&path, (lut.spec.width, lut.spec.height), half_planes(&lut), Some(&old));
         let message = error_for(&path);
-        assert!(
-            message.contains("holds the mean of s and p only") && message.contains("bake it again"),
-            "{message}"
-        );
+        assert!(message.contains(reason) && message.contains("bake it again"), "{message}");
     }
     let path = dir.path().join("aces.exr");
     let aces = bake::bake(&LutSpec { primaries: Primaries::AcesCg, ..lut.spec }, &|_| {});
@@ -109,7 +109,7 @@ fn malformed_luts_are_rejected_with_their_reason() {
     case(half_planes(&lut), Some(&format!("{good}n_film = 1.5\n")), size, "'n_film': appears twice");
     case(
         half_planes(&lut),
-        Some(&good.replace("version = 3", "version = 7")),
+        Some(&good.replace("version = 4", "version = 7")),
         size,
         "7 is not a version this reader knows",
     );
@@ -120,6 +120,12 @@ fn malformed_luts_are_rejected_with_their_reason() {
         "unknown primaries 'p3'",
     );
     case(half_planes(&lut), Some(&good.replace("primaries = rec709\n", "")), size, "'primaries': missing");
+    case(
+        half_planes(&lut),
+        Some(&good.replace("incoherent_tail = false", "incoherent_tail = maybe")),
+        size,
+        "'maybe' is not true or false",
+    );
     case(
         half_planes(&lut),
         Some(&good.replace("thickness_max_nm = 2000", "thickness_max_nm = -5")),

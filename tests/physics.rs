@@ -194,18 +194,28 @@ fn thick_films_converge_to_the_incoherent_sum() {
 
 /// Where thick films become colourless (MODEL.md, Eq. 23): the thickness past which a film stays
 /// within dE2000 0.01 of the incoherent sum at every angle, scanned from 2 um to 6 mm, under two
-/// readings of the same 1 nm tables. The binned reference (Eq. 8) falls under 0.01 within a few
-/// tens of micrometres, then comes back near the alias thickness lambda^2 / (2 n2 cos(theta_2) dl),
-/// where neighbouring samples' phases differ by 2 pi and the steps of the binned spectrum show.
-/// The same samples joined linearly (a continuous spectral density) keep decaying: the limit a
-/// table's thickness axis could stop at is tens of micrometres, not millimetres.
+/// readings of the same 1 nm tables. Read as boxes (each sample's weight spread evenly over its
+/// 1 nm, a piecewise-constant density: the format's earlier versions), the colour falls under 0.01
+/// within a few tens of micrometres, then comes back near the alias thickness
+/// lambda^2 / (2 n2 cos(theta_2) dl), where neighbouring samples' phases differ by 2 pi and the
+/// steps of the density show. Joined linearly (the model, Eq. 8) it keeps decaying: the limit a
+/// table's thickness axis can stop at is tens of micrometres, not millimetres. Both readings are
+/// summed here by their exact transforms (Eq. 20); the joined one is checked against the direct
+/// sum itself on the way.
 #[test]
 fn thick_films_reach_the_incoherent_limit_only_past_the_sampling_alias() {
     let spectrum = Spectrum::reference(Illuminant::D65);
-    let joined = JoinedSpectrum::new(&spectrum);
+    let readings = [Reading::new(&spectrum, Shape::Box), Reading::new(&spectrum, Shape::Hat)];
+    for (stack, cos, d_nm) in [(FilmStack::SOAP_BUBBLE, 0.6, 3e3), (FilmStack::OIL_ON_WATER, 0.1, 3e4)] {
+        let film = stack.at(cos);
+        let (phase_per_nm, s, p) = film.propagating().unwrap();
+        let incoherent = glam::DVec3::splat(0.5 * (s.incoherent() + p.incoherent()));
+        let joined = readings[1].film_rgb(phase_per_nm * d_nm, [s.fourier(), p.fourier()], incoherent);
+        let direct = spectrum.film_rgb_at(&film, d_nm);
+        assert!((joined - direct).abs().max_element() < 1e-6, "{stack:?} {d_nm}: {joined} {direct}");
+    }
     let cosines = [1.0, 0.7, 0.4, 0.2, 0.1, 0.05, 0.02, 0.005];
-    // The largest dE2000 from the incoherent sum over [d, 1.2 d] and every angle, for the binned
-    // reference and for the joined spectrum.
+    // The largest dE2000 from the incoherent sum over [d, 1.2 d] and every angle, per reading.
     let worst_from = |stack: FilmStack, d_nm: f64| {
         let mut worst = [0.0f64; 2];
         for cos in cosines {
@@ -214,9 +224,8 @@ fn thick_films_reach_the_incoherent_limit_only_past_the_sampling_alias() {
             let incoherent = glam::DVec3::splat(0.5 * (s.incoherent() + p.incoherent()));
             for k in 0..24 {
                 let d = d_nm * (1.0 + 0.2 * k as f64 / 24.0);
-                let joined = joined.film_rgb(phase_per_nm * d, [s.fourier(), p.fourier()], incoherent);
-                let rgb = [spectrum.film_rgb_at(&film, d), joined];
-                for (w, rgb) in worst.iter_mut().zip(rgb) {
+                for (w, reading) in worst.iter_mut().zip(&readings) {
+                    let rgb = reading.film_rgb(phase_per_nm * d, [s.fourier(), p.fourier()], incoherent);
                     *w = w.max(spectrum.delta_e(rgb, incoherent));
                 }
             }
@@ -232,43 +241,55 @@ fn thick_films_reach_the_incoherent_limit_only_past_the_sampling_alias() {
             scan.iter().filter(|(d, _)| range.contains(d)).map(|s| s.1[kind]).fold(0.0, f64::max)
         };
         let (before, revival) = (worst_in(2.5e4..4.5e4, 0), worst_in(5e4..2.5e5, 0));
-        let (binned, continuous) = (limit(0), limit(1));
+        let (boxes, joined) = (limit(0), limit(1));
         eprintln!(
-            "{name}, 1 nm bins: dE2000 from the incoherent sum at most {before:.4} over 25-45 um, back \
-             to {revival:.4} over 50-250 um, under 0.01 for good past {binned:.0} nm; joined \
-             linearly: {:.4} over 50-250 um, under 0.01 for good past {continuous:.0} nm",
+            "{name}, as boxes: dE2000 from the incoherent sum at most {before:.4} over 25-45 um, back \
+             to {revival:.4} over 50-250 um, under 0.01 for good past {boxes:.0} nm; joined \
+             linearly: {:.4} over 50-250 um, under 0.01 for good past {joined:.0} nm",
             worst_in(5e4..2.5e5, 1)
         );
-        assert!(revival > 2.0 * before && binned > 2.5e5, "{name}: {scan:?}");
-        assert!(continuous < 5e4 && worst_in(5e4..6e6, 1) < 0.01, "{name}: {scan:?}");
+        assert!(revival > 2.0 * before && boxes > 2.5e5, "{name}: {scan:?}");
+        assert!(joined < 5e4 && worst_in(5e4..6e6, 1) < 0.01, "{name}: {scan:?}");
     }
 }
 
-/// The 1 nm samples read as a continuous spectrum: the spectral density in wavenumber kappa joined
-/// linearly between the samples' kappa_j = 1 / lambda_j (each sample's weight w_j spread over the
-/// hat that rises from its lower neighbour's kappa to kappa_j and falls to its upper one's, the
-/// ends falling to zero one step beyond the tables). A film's colour is then Eq. 20 with F_c the
-/// exact transform of that density: the hat of half-widths a, b has transform
-/// e^{i u kappa_j} (2 / (a + b)) (a psi(-u a) + b psi(u b)), psi(x) = (1 + i x - e^{i x}) / x^2.
-struct JoinedSpectrum {
-    /// (kappa_j, a_j, b_j, w_j) per sample.
-    hats: Vec<(f64, f64, f64, glam::DVec3)>,
+/// How a reading spreads a 1 nm sample's weight over wavenumber.
+#[derive(Clone, Copy, PartialEq)]
+enum Shape {
+    /// Evenly over [1 / (lambda + 1/2), 1 / (lambda - 1/2)]: transform e^{i u kappa_c} sinc(u w / 2).
+    Box,
+    /// The hat from the red neighbour's kappa to the blue one's, peak at kappa_j = 1 / lambda
+    /// (Eq. 8): transform e^{i u kappa_j} (2 / (a + b)) (a psi(-u a) + b psi(u b)),
+    /// psi(x) = (1 + i x - e^{i x}) / x^2.
+    Hat,
+}
+
+/// A reading of the samples: each one's (kappa, reach below, reach above, RGB weight).
+struct Reading {
+    shape: Shape,
+    samples: Vec<(f64, f64, f64, glam::DVec3)>,
     white: glam::DVec3,
 }
 
-impl JoinedSpectrum {
-    fn new(spectrum: &Spectrum) -> Self {
-        let hats = spectrum
+impl Reading {
+    fn new(spectrum: &Spectrum, shape: Shape) -> Self {
+        let samples = spectrum
             .samples
             .iter()
             .map(|s| {
-                let kappa = 1.0 / s.lambda_nm;
-                let a = kappa - 1.0 / (s.lambda_nm + s.bin_nm);
-                let b = 1.0 / (s.lambda_nm - s.bin_nm) - kappa;
-                (kappa, a, b, s.rgb_weight)
+                let (l, step) = (s.lambda_nm, s.bin_nm);
+                match shape {
+                    Shape::Box => {
+                        let (lo, hi) = (1.0 / (l + 0.5 * step), 1.0 / (l - 0.5 * step));
+                        (0.5 * (lo + hi), 0.5 * (hi - lo), 0.5 * (hi - lo), s.rgb_weight)
+                    }
+                    Shape::Hat => {
+                        (1.0 / l, 1.0 / l - 1.0 / (l + step), 1.0 / (l - step) - 1.0 / l, s.rgb_weight)
+                    }
+                }
             })
             .collect();
-        JoinedSpectrum { hats, white: spectrum.samples.iter().map(|s| s.rgb_weight).sum() }
+        Reading { shape, samples, white: spectrum.samples.iter().map(|s| s.rgb_weight).sum() }
     }
 
     fn transform(&self, u: f64) -> [Complex64; 3] {
@@ -280,19 +301,35 @@ impl JoinedSpectrum {
             }
         };
         let mut f = [Complex64::ZERO; 3];
-        for &(kappa, a, b, w) in &self.hats {
-            let hat = Complex64::from_polar(2.0 / (a + b), u * kappa) * (psi(-u * a) * a + psi(u * b) * b);
+        for &(kappa, a, b, w) in &self.samples {
+            let shape = match self.shape {
+                Shape::Box => {
+                    let x = u * a;
+                    Complex64::new(if x == 0.0 { 1.0 } else { x.sin() / x }, 0.0)
+                }
+                Shape::Hat => (psi(-u * a) * a + psi(u * b) * b) * (2.0 / (a + b)),
+            };
+            let term = Complex64::from_polar(1.0, u * kappa) * shape;
             for (f, w) in f.iter_mut().zip(w.to_array()) {
-                *f += hat * w;
+                *f += term * w;
             }
         }
         f
     }
 
+    /// At most |F_c(u)| per unit of weight: 1 / |x| for a box's sinc(x), 4 / (u^2 a b) for a hat.
+    fn transform_bound(&self, u: f64) -> f64 {
+        let bound = |a: f64, b: f64| match self.shape {
+            Shape::Box => (1.0 / (u * a)).min(1.0),
+            Shape::Hat => (4.0 / (u * u * a * b)).min(1.0),
+        };
+        self.samples.iter().map(|&(_, a, b, w)| w.abs().max_element() * bound(a, b)).sum()
+    }
+
     /// Eq. 20 for unpolarised light, A0 F_c(0) + Re[sum_m C_m F_c(m u_1)] with
     /// C_m = B_s q_s^(m-1) + B_p q_p^(m-1), from the film's (B, q) for s and p. The sum stops where
-    /// the rest is below 1e-7: past m the coefficients weigh at most sum |B| |q|^m / (1 - |q|) and
-    /// |F_c(m u_1)| is at most sum_j |w_j| min(1, 4 / ((m u_1)^2 a_j b_j)).
+    /// the rest is below 1e-7: past m the coefficients weigh at most sum |B| |q|^m / (1 - |q|), times
+    /// the bound of |F_c(m u_1)|.
     fn film_rgb(
         &self,
         u_1: f64,
@@ -316,9 +353,5 @@ impl JoinedSpectrum {
             }
         }
         rgb
-    }
-
-    fn transform_bound(&self, u: f64) -> f64 {
-        self.hats.iter().map(|&(_, a, b, w)| w.abs().max_element() * (4.0 / (u * u * a * b)).min(1.0)).sum()
     }
 }

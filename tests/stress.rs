@@ -138,14 +138,21 @@ fn a_lut_wider_than_the_device_allows_is_refused_before_it_is_baked() {
         scene
     };
     let settings = thinfilm_tests::settings(16, 9, 1, FilmMethod::Lut, Aov::Beauty);
-    // 10 mm at the built-in LUT's density is a table 72,000 samples wide: refused at once (a bake
-    // would take minutes).
-    let error = Prepared::new(&with_films_to(1e7), &settings).err().expect("refused").to_string();
-    assert!(error.contains("over the limit of 16384") && error.contains("nothing was baked"), "{error}");
-    // 20 nm to 0.2 mm needs 10,129 samples: within the format's limit, not a device's of 8192.
-    let error = Prepared::with_texture_limit(&with_films_to(2e5), &settings, 8192)
+    // Films to 10 mm need a table only to the coherence limit (MODEL.md Eq. 24), at the built-in
+    // LUT's density some 5,000 samples wide: a device of 2048 refuses it before anything is baked.
+    let base = thinfilm_bake::lut::LutSpec::soap_default();
+    let stack = thinfilm_bake::FilmStack { eta_film: 1.45, ..base.stack };
+    let (range, _) = thinfilm_bake::sizing::coherent_range(&base, (20.0, 1e7), &[stack]);
+    let width = thinfilm_bake::sizing::for_range(&base, range).width;
+    let error = Prepared::with_texture_limit(&with_films_to(1e7), &settings, 2048)
         .err()
         .expect("refused")
         .to_string();
-    assert!(error.contains("10129 samples wide") && error.contains("limit of 8192"), "{error}");
+    assert!(
+        error.contains(&format!("{width} samples wide"))
+            && error.contains("limit of 2048")
+            && error.contains("nothing was baked"),
+        "{error}"
+    );
+    assert!((2048..16384).contains(&width), "{width}");
 }

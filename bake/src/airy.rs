@@ -3,6 +3,7 @@
 
 use crate::fresnel::{cos_theta_in, fresnel_r};
 use num_complex::Complex64;
+use polylog::Li2;
 use std::f64::consts::PI;
 
 /// Outer medium | film of thickness d | inner medium, with real (lossless) refractive indices.
@@ -97,7 +98,7 @@ enum Regime {
 
 impl FilmAtAngle {
     /// Reflectance of a film of thickness `d_nm` at wavelength `lambda_nm`, averaged over a
-    /// spectral bin of width `bin_nm` around it (0 for monochromatic light; Eq. 8).
+    /// sample whose hat reaches its neighbours `bin_nm` away (0 for monochromatic light; Eq. 8).
     pub fn reflectance(&self, d_nm: f64, lambda_nm: f64, bin_nm: f64) -> Polarised {
         let r = self.reflectance_unclamped(d_nm, lambda_nm, bin_nm);
         // A lossless film reflects at most everything: total reflection can round to 1 + 2e-16.
@@ -133,50 +134,288 @@ impl FilmAtAngle {
     }
 }
 
-/// The phase interval that a spectral bin sweeps: delta = phase_nm / lambda for lambda across
-/// [lambda - bin/2, lambda + bin/2] (Eq. 8).
+/// A spectral sample's share of the spectrum, per unit of `phase_nm` = 4 pi eta_2 cos(theta_2) d
+/// (Eq. 8): the spectral density in wavenumber kappa is joined linearly between the samples, so
+/// sample j's weight lies on the hat that rises from its red neighbour's kappa to its own,
+/// kappa_j = 1 / lambda_j, and falls to its blue neighbour's (one step beyond the tables at the
+/// ends, where the density falls to zero). `below` and `above` are the hat's reaches, the other
+/// fields its moments about kappa_j, which the Taylor forms of the hat mean take.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hat {
+    pub below: f64,
+    pub above: f64,
+    /// The neighbours' nodes 1 / (lambda + step) and 1 / (lambda - step), where the hat ends.
+    pub lo: f64,
+    pub hi: f64,
+    /// E[t], E[t^2], E[t^3], E[t^4] and E[|t|^6] of the unit-area hat, t = kappa - kappa_j.
+    moments: [f64; 5],
+}
+
+impl Hat {
+    /// kappa_j, and the hat of a sample at `lambda_nm` whose neighbours are `bin_nm` away (0 for
+    /// monochromatic light: a point).
+    pub fn new(lambda_nm: f64, bin_nm: f64) -> (f64, Hat) {
+        // kappa_j - 1 / (lambda + step) and 1 / (lambda - step) - kappa_j, without cancellation.
+        let a = bin_nm / (lambda_nm * (lambda_nm + bin_nm));
+        let b = bin_nm / (lambda_nm * (lambda_nm - bin_nm));
+        let (a2, b2) = (a * a, b * b);
+        // E[t^k] = 2 (b^(k+1) + (-a)^(k+1) (-1)) / ((a + b) (k + 1) (k + 2)), each divided out.
+        let moments = [
+            (b - a) / 3.0,
+            (a2 - a * b + b2) / 6.0,
+            (b - a) * (a2 + b2) / 10.0,
+            (a2 * a2 - a2 * a * b + a2 * b2 - a * b2 * b + b2 * b2) / 15.0,
+            (b2 * b2 * b2 + a * (-b2 * b2 * b + a * (b2 * b2 + a * (-b2 * b + a * (b2 + a * (-b + a))))))
+                / 28.0,
+        ];
+        let (lo, hi) = (1.0 / (lambda_nm + bin_nm), 1.0 / (lambda_nm - bin_nm));
+        (1.0 / lambda_nm, Hat { below: a, above: b, lo, hi, moments })
+    }
+
+    /// E[t], E[t^2], E[t^3], E[t^4] and the reach above: what the vectorised Taylor forms read.
+    pub fn low_moments(&self) -> [f64; 5] {
+        let [m1, m2, m3, m4, _] = self.moments;
+        [m1, m2, m3, m4, self.above]
+    }
+}
+
+/// A sample's hat at one film: the phase delta = phase_nm kappa_j of its node and e^{i delta},
+/// and the phases of its ends, phase_nm times the neighbours' nodes (so that on an exact grid
+/// neighbouring hats meet at the same number, and the closed form shares its antiderivatives).
 #[derive(Clone, Copy, Debug)]
 pub struct PhaseBin {
-    /// Centre of the interval, and e^{i delta_centre}.
     pub delta: f64,
     pub z: Complex64,
-    /// Width W of the interval in radians.
-    pub width: f64,
+    pub phase_nm: f64,
+    pub hat: Hat,
+    pub ends: [f64; 2],
 }
 
 impl PhaseBin {
-    /// `phase_nm` = 4 pi eta_2 cos(theta_2) d.
     pub fn new(phase_nm: f64, lambda_nm: f64, bin_nm: f64) -> Self {
-        let (c, w) = PhaseBin::factors(lambda_nm, bin_nm);
-        let (delta, width) = (phase_nm * c, phase_nm * w);
-        PhaseBin { delta, z: Complex64::from_polar(1.0, delta), width }
+        let (kappa, hat) = Hat::new(lambda_nm, bin_nm);
+        PhaseBin::at(phase_nm, kappa, Complex64::from_polar(1.0, phase_nm * kappa), hat)
     }
 
-    /// (centre, width) of the interval per unit of `phase_nm`.
-    pub fn factors(lambda_nm: f64, bin_nm: f64) -> (f64, f64) {
-        let (hi, lo) = (1.0 / (lambda_nm - 0.5 * bin_nm), 1.0 / (lambda_nm + 0.5 * bin_nm));
-        (0.5 * (hi + lo), hi - lo)
+    /// The sample of node `kappa` and hat `hat` at `phase_nm`, e^{i phase_nm kappa} = `z` given.
+    #[inline(always)]
+    pub fn at(phase_nm: f64, kappa: f64, z: Complex64, hat: Hat) -> Self {
+        let ends = [phase_nm * hat.lo, phase_nm * hat.hi];
+        PhaseBin { delta: phase_nm * kappa, z, phase_nm, hat, ends }
     }
+}
+
+/// The factors of the Taylor forms' remainders (Eq. 8), over TAYLOR_TOLERANCE: with
+/// m = |1 - q z| - |q| reach bounding |1 - q z| from below across the hat, the form of order n
+/// leaves at most factor_n E|t|^(n+1) / m^(n+2) of the mean of `scale` g.
+#[derive(Clone, Copy, Debug)]
+struct HatBounds([f64; 3]);
+
+impl HatBounds {
+    /// |g^(k)| <= P_k(|q|) / m^(k+1), and the order-n form leaves E|t|^(n+1) / (n+1)! of it.
+    fn new(q_abs: f64, scale: f64) -> Self {
+        let x = q_abs;
+        let p_2 = 1.0 + x;
+        let p_4 = 1.0 + x * (11.0 + x * (11.0 + x));
+        let p_6 = 1.0 + x * (57.0 + x * (302.0 + x * (302.0 + x * (57.0 + x))));
+        let per = scale / TAYLOR_TOLERANCE;
+        HatBounds([per * p_2 / 2.0, per * p_4 / 24.0, per * p_6 / 720.0])
+    }
+}
+
+/// The hat mean of g = z / (1 - q z) at orders 1 and 3 of its Taylor series about the node
+/// (g + E[t] g' and + E[t^2] g'' / 2 + E[t^3] g''' / 6, with
+/// g^(k) = i^k z P_k(q z) / (1 - q z)^(k+1)), in real arithmetic without branches, and the
+/// distance bound m. `mu` holds E[t], E[t^2] / 2, E[t^3] / 6 at this phase. The one code of both
+/// the scalar and the vectorised paths, so that they agree bit for bit.
+#[inline(always)]
+fn low_orders(q: Complex64, z_re: f64, z_im: f64, mu: [f64; 3], q_reach: f64) -> ([f64; 2], [f64; 2], f64) {
+    let (zeta_re, zeta_im) = (q.re * z_re - q.im * z_im, q.re * z_im + q.im * z_re);
+    let (den_re, den_im) = (1.0 - zeta_re, -zeta_im);
+    let den_sq = den_re * den_re + den_im * den_im;
+    let m = den_sq.sqrt() - q_reach;
+    // d = 1 / (1 - zeta), y = z d = g.
+    let inv = den_sq.recip();
+    let (d_re, d_im) = (den_re * inv, -den_im * inv);
+    let (y_re, y_im) = (z_re * d_re - z_im * d_im, z_re * d_im + z_im * d_re);
+    // y d, then g' = i y d, g'' = -y d^2 (1 + zeta), g''' = -i y d^3 (1 + 4 zeta + zeta^2).
+    let (yd_re, yd_im) = (y_re * d_re - y_im * d_im, y_re * d_im + y_im * d_re);
+    let (ydd_re, ydd_im) = (yd_re * d_re - yd_im * d_im, yd_re * d_im + yd_im * d_re);
+    let (p2_re, p2_im) = (1.0 + zeta_re, zeta_im);
+    let (g2_re, g2_im) = (-(ydd_re * p2_re - ydd_im * p2_im), -(ydd_re * p2_im + ydd_im * p2_re));
+    let (yddd_re, yddd_im) = (ydd_re * d_re - ydd_im * d_im, ydd_re * d_im + ydd_im * d_re);
+    let (zeta2_re, zeta2_im) = (zeta_re * zeta_re - zeta_im * zeta_im, 2.0 * zeta_re * zeta_im);
+    let (p3_re, p3_im) = (1.0 + 4.0 * zeta_re + zeta2_re, 4.0 * zeta_im + zeta2_im);
+    let (t_re, t_im) = (yddd_re * p3_re - yddd_im * p3_im, yddd_re * p3_im + yddd_im * p3_re);
+    let (g3_re, g3_im) = (t_im, -t_re);
+    let first = [y_re - mu[0] * yd_im, y_im + mu[0] * yd_re];
+    let third = [first[0] + mu[1] * g2_re + mu[2] * g3_re, first[1] + mu[1] * g2_im + mu[2] * g3_im];
+    (first, third, m)
+}
+
+/// The hat mean of g = z / (1 - q z) over a sample's hat (Eq. 8): by the Taylor form of order 1,
+/// 3 or 5 where its remainder bound (`bounds`, for g scaled as they were built) is within
+/// TAYLOR_TOLERANCE, else in closed form from the second antiderivative of g,
+/// H = -Li2(q z) / q:
+/// (2 / (A + B)) [(H(delta + B) - H(delta)) / B - (H(delta) - H(delta - A)) / A],
+/// A and B the hat's reaches in phase.
+fn hat_mean(
+    q: Complex64,
+    q_abs: f64,
+    bounds: &HatBounds,
+    bin: &PhaseBin,
+    memo: &mut Antiderivatives,
+) -> Complex64 {
+    let phi = bin.phase_nm;
+    let [m1, m2, m3, m4, e6] = bin.hat.moments;
+    let (phi2, phi3) = (phi * phi, phi * phi * phi);
+    let mu = [phi * m1, phi2 * m2 / 2.0, phi3 * m3 / 6.0];
+    let (first, third, m) = low_orders(q, bin.z.re, bin.z.im, mu, q_abs * phi * bin.hat.above);
+    let [b_1, b_3, b_5] = bounds.0;
+    let m3_ = m * m * m;
+    if m > 0.0 && b_1 * (phi2 * m2) <= m3_ {
+        return Complex64::new(first[0], first[1]);
+    }
+    if m > 0.0 && b_3 * (phi2 * phi2 * m4) <= m3_ * m * m {
+        return Complex64::new(third[0], third[1]);
+    }
+    if m > 0.0 && b_5 * (phi3 * phi3 * e6) <= m3_ * m3_ * m {
+        // + E[t^4] g'''' / 24 + E[t^5] g''''' / 120, g'''' = z P_4 / (1 - zeta)^5,
+        // g''''' = i z P_5 / (1 - zeta)^6; E[t^5] from the hat's reaches.
+        let (a, b) = (phi * bin.hat.below, phi * bin.hat.above);
+        let (a2, b2) = (a * a, b * b);
+        let mu_5 = (b - a) * (a2 * a2 + a2 * b2 + b2 * b2) / 21.0;
+        let zeta = q * bin.z;
+        let d = (1.0 - zeta).inv();
+        let y = bin.z * d;
+        let d4 = (d * d) * (d * d);
+        let p_4 = 1.0 + zeta * (11.0 + zeta * (11.0 + zeta));
+        let p_5 = 1.0 + zeta * (26.0 + zeta * (66.0 + zeta * (26.0 + zeta)));
+        let g_4 = y * p_4 * d4;
+        let g_5 = Complex64::i() * y * p_5 * d4 * d;
+        return Complex64::new(third[0], third[1]) + g_4 * (phi2 * phi2 * m4 / 24.0) + g_5 * (mu_5 / 120.0);
+    }
+    hat_mean_closed(q, bin, memo)
+}
+
+/// H = -Li2(q e^{i delta}) / q at the last few phases asked for: neighbouring hats share their
+/// ends, so a run of samples that all need the closed form takes one dilogarithm each, not three.
+/// A phase is reused only if it is the same number, so the values are those of a fresh memo.
+#[derive(Default)]
+pub struct Antiderivatives {
+    seen: [(f64, Complex64); 3],
+    next: usize,
+}
+
+impl Antiderivatives {
+    fn h(&mut self, q: Complex64, delta: f64) -> Complex64 {
+        if let Some(&(_, h)) = self.seen.iter().find(|(d, _)| *d == delta) {
+            return h;
+        }
+        let h = -(q * Complex64::from_polar(1.0, delta)).li2() / q;
+        self.seen[self.next] = (delta, h);
+        self.next = (self.next + 1) % self.seen.len();
+        h
+    }
+}
+
+/// The closed form of `hat_mean`, exact at any width: the harmonic series where |q| < 1/2, the
+/// dilogarithm's second differences elsewhere.
+fn hat_mean_closed(q: Complex64, bin: &PhaseBin, memo: &mut Antiderivatives) -> Complex64 {
+    let (a, b) = (bin.phase_nm * bin.hat.below, bin.phase_nm * bin.hat.above);
+    if a + b == 0.0 {
+        return bin.z / (1.0 - q * bin.z);
+    }
+    if q == Complex64::ZERO {
+        // The hat's own transform at unit frequency: (2 / (A + B)) (A psi(-A) + B psi(B)).
+        return bin.z * hat_transform(a, b, 1.0)[0];
+    }
+    if q.norm_sqr() < 0.25 {
+        // sum_k q^(k-1) z^k phi(k), phi the hat's transform at frequency k: no differences to
+        // lose digits to, and |q|^k falls below 1e-17 within 57 terms.
+        let (mut term, step) = (bin.z, q * bin.z);
+        let (mut e_a, mut e_b) = (Complex64::ONE, Complex64::ONE);
+        let (step_a, step_b) = (Complex64::from_polar(1.0, -a), Complex64::from_polar(1.0, b));
+        let mut sum = Complex64::ZERO;
+        for k in 1..=60 {
+            e_a *= step_a;
+            e_b *= step_b;
+            sum += term * hat_transform_at(a, b, k as f64, e_a, e_b)[0];
+            term *= step;
+        }
+        return sum;
+    }
+    // The upper end first: samples in order of wavelength share it with the one before.
+    let h_b = memo.h(q, bin.ends[1]);
+    let h_c = memo.h(q, bin.delta);
+    let h_a = memo.h(q, bin.ends[0]);
+    ((h_b - h_c) / b - (h_c - h_a) / a) * (2.0 / (a + b))
+}
+
+/// The transform of the unit-area hat of reaches `below` and `above` about 0,
+/// phi(u) = integral hat(t) e^{i u t} dt = (2 / (a + b)) (a psi(-u a) + b psi(u b)) with
+/// psi(x) = (1 + i x - e^{i x}) / x^2, and its first two derivatives in u (Eq. 19). Taylor series
+/// near 0, where the closed forms cancel.
+pub fn hat_transform(below: f64, above: f64, u: f64) -> [Complex64; 3] {
+    hat_transform_at(
+        below,
+        above,
+        u,
+        Complex64::from_polar(1.0, -u * below),
+        Complex64::from_polar(1.0, u * above),
+    )
+}
+
+/// `hat_transform` with e^{-i u below} and e^{i u above} given, for callers that step them.
+#[inline(always)]
+pub fn hat_transform_at(
+    below: f64,
+    above: f64,
+    u: f64,
+    e_below: Complex64,
+    e_above: Complex64,
+) -> [Complex64; 3] {
+    let psi = |x: f64, e: Complex64| -> [Complex64; 3] {
+        if x.abs() < 0.05 {
+            let x2 = x * x;
+            [
+                Complex64::new(
+                    0.5 - x2 / 24.0 + x2 * x2 / 720.0,
+                    x / 6.0 - x * x2 / 120.0 + x * x2 * x2 / 5040.0,
+                ),
+                Complex64::new(-x / 12.0 + x * x2 / 180.0, 1.0 / 6.0 - x2 / 40.0 + x2 * x2 / 1008.0),
+                Complex64::new(-1.0 / 12.0 + x2 / 60.0 - x2 * x2 / 1344.0, -x / 20.0 + x * x2 / 252.0),
+            ]
+        } else {
+            let (inv, i) = (x.recip(), Complex64::i());
+            let p0 = (Complex64::new(1.0, x) - e) * (inv * inv);
+            let p1 = (i - i * e) * (inv * inv) - p0 * (2.0 * inv);
+            let p2 = e * (inv * inv) - p1 * (4.0 * inv) - p0 * (2.0 * inv * inv);
+            [p0, p1, p2]
+        }
+    };
+    let (a, b) = (below, above);
+    let scale = 2.0 / (a + b);
+    let (pa, pb) = (psi(-u * a, e_below), psi(u * b, e_above));
+    [
+        (pa[0] * a + pb[0] * b) * scale,
+        (pb[1] * (b * b) - pa[1] * (a * a)) * scale,
+        (pa[2] * (a * a * a) + pb[2] * (b * b * b)) * scale,
+    ]
 }
 
 /// R(delta) = A0 + 2 Re[B z / (1 - q z)] with z = e^{i delta} (Eq. 6, 7): the Airy reflectance
 /// |(r12 + r23 z) / (1 + r12 r23 z)|^2 written as its Fourier series in delta and summed in closed
-/// form, for r12 real (a propagating film). Its antiderivative in delta is closed too, which gives
-/// the exact average over a spectral bin (Eq. 8).
+/// form, for r12 real (a propagating film). Its second antiderivative in delta is closed too, which
+/// gives the exact mean over a sample's hat (Eq. 8).
 #[derive(Clone, Copy, Debug)]
 pub struct AirySeries {
     a0: f64,
     b: Complex64,
     q: Complex64,
     q_abs: f64,
-    /// |B| (1 + |q|) / 12, |B| P_4(|q|) / 960 and |B| P_6(|q|) / 161280, over TAYLOR_TOLERANCE:
-    /// the error bounds of the point value, the Taylor form and the fourth-order form in
-    /// `bin_average`, but for their W and distance factors.
-    point_bound: f64,
-    taylor_bound: f64,
-    fourth_bound: f64,
-    /// i B / q, the factor of the logarithms in the closed-form bin average.
-    i_b_over_q: Complex64,
+    /// The Taylor forms' remainder factors for R = A0 + 2 Re[B g]: g's, scaled by 2 |B|.
+    bounds: HatBounds,
 }
 
 impl AirySeries {
@@ -189,19 +428,7 @@ impl AirySeries {
         let t_sq = t.norm_sqr();
         let a0 = r12 * r12 + t_sq / one_minus_q_sq;
         let b = t * r12 + q * (t_sq / one_minus_q_sq);
-        // The Eulerian polynomials P_4 and P_6 of the fourth and sixth derivatives' bounds.
-        let eulerian = 1.0 + q_abs * (11.0 + q_abs * (11.0 + q_abs));
-        let eulerian_6 = 1.0 + q_abs * (57.0 + q_abs * (302.0 + q_abs * (302.0 + q_abs * (57.0 + q_abs))));
-        AirySeries {
-            a0,
-            b,
-            q,
-            q_abs,
-            point_bound: b.norm() * (1.0 + q_abs) / (12.0 * TAYLOR_TOLERANCE),
-            taylor_bound: b.norm() * eulerian / (960.0 * TAYLOR_TOLERANCE),
-            fourth_bound: b.norm() * eulerian_6 / (161280.0 * TAYLOR_TOLERANCE),
-            i_b_over_q: if q == Complex64::ZERO { Complex64::ZERO } else { Complex64::i() * b / q },
-        }
+        AirySeries { a0, b, q, q_abs, bounds: HatBounds::new(q_abs, 2.0 * b.norm()) }
     }
 
     /// The incoherent limit: R12 + (1 - R12)^2 R23 / (1 - R12 R23), the mean of R over a period.
@@ -215,161 +442,110 @@ impl AirySeries {
         (self.b, self.q)
     }
 
-    /// The mean of R(delta) over the bin's phase interval (Eq. 8). Where the interval is narrow
-    /// against the fringes, the point value R, the second-order Taylor form R + W^2 R'' / 24 or the
-    /// fourth-order form R + W^2 R'' / 24 + W^4 R'''' / 1920 is within TAYLOR_TOLERANCE and needs no
-    /// logarithm; elsewhere the closed-form integral
-    /// A0 + 2 Re[B (i / q) (ln(1 - q z_b) - ln(1 - q z_a))] / W is used.
-    ///
-    /// The bounds: averaging over width W leaves at most W^2 / 24 max|R''| of the point value,
-    /// W^4 / 1920 max|R''''| of the Taylor form and W^6 / 322560 max|R''''''| of the fourth-order
-    /// form. With g = z / (1 - q z), the k-th derivative in delta is i^k z P_k(q z) / (1 - q z)^(k+1)
-    /// (P_k the Eulerian polynomial: P_2 = 1 + x, P_4 = 1 + 11x + 11x^2 + x^3,
-    /// P_6 = 1 + 57x + 302x^2 + 302x^3 + 57x^4 + x^5), so |g^(k)| <= P_k(|q|) / m^(k+1), where
-    /// m = |1 - q z| - |q| W / 2 bounds |1 - q z| from below over the bin: only bins near a sharp
-    /// fringe's peak need logarithms.
+    /// The mean of R over the sample's hat (Eq. 8): A0 + 2 Re[B mean(g)], `hat_mean`.
     #[inline(always)]
     pub fn bin_average(&self, bin: &PhaseBin) -> f64 {
-        let one = Complex64::ONE;
-        let w2 = bin.width * bin.width;
-        let qz = self.q * bin.z;
-        let den = one - qz;
-        let den_sq = den.norm_sqr();
-        let m = den_sq.sqrt() - 0.5 * self.q_abs * bin.width;
-        let m3 = m * m * m;
-        if m > 0.0 && self.point_bound * w2 <= m3 {
-            let num = self.b * bin.z;
-            self.a0 + 2.0 * (num.re * den.re + num.im * den.im) / den_sq
-        } else if m > 0.0 && self.taylor_bound * w2 * w2 <= m3 * m * m {
-            let inv = den.conj() * den_sq.recip();
-            let r = self.b * bin.z * inv;
-            // d^2/d delta^2 of z / (1 - q z) is -z (1 + q z) / (1 - q z)^3.
-            let r_second = r * (one + qz) * inv * inv;
-            self.a0 + 2.0 * (r.re - r_second.re * (w2 / 24.0))
-        } else if m > 0.0 && self.fourth_bound * w2 * w2 * w2 <= m3 * m3 * m {
-            let inv = den.conj() * den_sq.recip();
-            let r = self.b * bin.z * inv;
-            let r_second = r * (one + qz) * inv * inv;
-            // d^4/d delta^4 of z / (1 - q z) is z P_4(q z) / (1 - q z)^5.
-            let p_4 = one + qz * (11.0 + qz * (11.0 + qz));
-            let r_fourth = r * p_4 * inv * inv * inv * inv;
-            self.a0 + 2.0 * (r.re - r_second.re * (w2 / 24.0) + r_fourth.re * (w2 * w2 / 1920.0))
-        } else {
-            // Re[(i B / q) (ln u_b - ln u_a)] with u = 1 - q z at the two ends: one logarithm of
-            // |u_b|^2 / |u_a|^2 and one angle of u_b conj(u_a). Both u have a positive real part
-            // (|q| < 1), so the angle difference needs no unwrapping.
-            let k = self.i_b_over_q;
-            let half_turn = Complex64::from_polar(1.0, 0.5 * bin.width);
-            let u_a = one - qz * half_turn.conj();
-            let u_b = one - qz * half_turn;
-            let ratio = u_b * u_a.conj();
-            let d_ln_abs = 0.5 * (u_b.norm_sqr() / u_a.norm_sqr()).ln();
-            let d_arg = ratio.im.atan2(ratio.re);
-            self.a0 + 2.0 * (k.re * d_ln_abs - k.im * d_arg) / bin.width
-        }
+        self.bin_average_with(bin, &mut Antiderivatives::default())
     }
 
-    /// `bin_average`'s point value and Taylor form in real arithmetic, without branches: the one
-    /// its bounds pick, clamped to [0, 1], and whether either bound holds (false where
-    /// `bin_average` needs its fourth-order form or the logarithms). The same operations in the
-    /// same order, so the same values.
+    /// `bin_average` with the closed form's antiderivatives shared through `memo`.
     #[inline(always)]
-    fn cheap_average(&self, z_re: f64, z_im: f64, w: f64) -> (f64, bool) {
-        let w2 = w * w;
-        let (q, b) = (self.q, self.b);
-        // qz, den = 1 - qz, |den|^2 and the distance bound m.
-        let (qz_re, qz_im) = (q.re * z_re - q.im * z_im, q.re * z_im + q.im * z_re);
-        let (den_re, den_im) = (1.0 - qz_re, -qz_im);
-        let den_sq = den_re * den_re + den_im * den_im;
-        let m = den_sq.sqrt() - 0.5 * self.q_abs * w;
-        let m3 = m * m * m;
-        let (num_re, num_im) = (b.re * z_re - b.im * z_im, b.re * z_im + b.im * z_re);
-        let point = self.a0 + 2.0 * (num_re * den_re + num_im * den_im) / den_sq;
-        // inv = conj(den) / |den|^2, r = B z inv, r'' = r (1 + qz) inv^2.
-        let den_sq_inv = den_sq.recip();
-        let (inv_re, inv_im) = (den_re * den_sq_inv, -den_im * den_sq_inv);
-        let (r_re, r_im) = (num_re * inv_re - num_im * inv_im, num_re * inv_im + num_im * inv_re);
-        let (a_re, a_im) = (r_re * (1.0 + qz_re) - r_im * qz_im, r_re * qz_im + r_im * (1.0 + qz_re));
-        let (c_re, c_im) = (a_re * inv_re - a_im * inv_im, a_re * inv_im + a_im * inv_re);
-        let r_second_re = c_re * inv_re - c_im * inv_im;
-        let taylor = self.a0 + 2.0 * (r_re - r_second_re * (w2 / 24.0));
-        let point_ok = (m > 0.0) & (self.point_bound * w2 <= m3);
-        let taylor_ok = (m > 0.0) & (self.taylor_bound * w2 * w2 <= m3 * m * m);
-        let value = if point_ok { point } else { taylor };
-        (value.clamp(0.0, 1.0), point_ok | taylor_ok)
+    fn bin_average_with(&self, bin: &PhaseBin, memo: &mut Antiderivatives) -> f64 {
+        self.a0 + 2.0 * (self.b * hat_mean(self.q, self.q_abs, &self.bounds, bin, memo)).re
+    }
+
+    /// `bin_average` by its Taylor forms of order 1 and 3 only, without branches: the one its
+    /// bounds pick, clamped to [0, 1], and whether either bound holds (false where
+    /// `bin_average` needs its fifth-order or closed form). The same operations in the same
+    /// order, so the same values.
+    #[inline(always)]
+    fn cheap_average(&self, z_re: f64, z_im: f64, phi: f64, moments: [f64; 4], above: f64) -> (f64, bool) {
+        let [m1, m2, m3, m4] = moments;
+        let (phi2, phi3) = (phi * phi, phi * phi * phi);
+        let mu = [phi * m1, phi2 * m2 / 2.0, phi3 * m3 / 6.0];
+        let (first, third, m) = low_orders(self.q, z_re, z_im, mu, self.q_abs * phi * above);
+        let [b_1, b_3, _] = self.bounds.0;
+        let m3_ = m * m * m;
+        let first_ok = (m > 0.0) & (b_1 * (phi2 * m2) <= m3_);
+        let third_ok = (m > 0.0) & (b_3 * (phi2 * phi2 * m4) <= m3_ * m * m);
+        let g = if first_ok { first } else { third };
+        let value = self.a0 + 2.0 * (self.b.re * g[0] - self.b.im * g[1]);
+        (value.clamp(0.0, 1.0), first_ok | third_ok)
     }
 }
 
-/// The bin averages R_s and R_p of Eq. 8 at many spectral bins of one film at once, into
-/// `out.0` and `out.1`, each clamped to [0, 1] as `FilmAtAngle::reflectance` clamps. Bin k has phasor
-/// e^{i delta_k} = `z_re[k]` + i `z_im[k]`, centre phase `phase_nm centre[k]` and width
-/// `phase_nm width[k]` (`PhaseBin::factors`). Every bin first takes the point value or the Taylor
-/// form, as `bin_average` chooses them, in one branch-free pass over plain arrays that the compiler
-/// vectorises; the few bins near a sharp fringe's peak, where either polarisation needs the
-/// fourth-order form or the logarithms, then go through `bin_average` itself. So each value is the one
+/// The hat means R_s and R_p of Eq. 8 at many spectral samples of one film at once, into
+/// `out.0` and `out.1`, each clamped to [0, 1] as `FilmAtAngle::reflectance` clamps. Sample k has
+/// phasor e^{i delta_k} = `z_re[k]` + i `z_im[k]` at its node's phase `phase_nm kappa[k]` and the
+/// hat `hats[k]`, whose first four moments and upper reach are also laid out as plain arrays in
+/// `moments` (E[t], E[t^2], E[t^3], E[t^4], reach above). Every sample first takes the Taylor
+/// form of order 1 or 3, as `bin_average` chooses them, in one branch-free pass that the compiler
+/// vectorises; the few near a sharp fringe's peak or on a thick film, where either polarisation
+/// needs more, then go through `bin_average` itself. So each value is the one
 /// `FilmAtAngle::reflectance` gives.
 pub fn bin_averages(
     (s, p): (&AirySeries, &AirySeries),
     phase_nm: f64,
-    (centre, width): (&[f64], &[f64]),
+    samples: (&[f64], &[Hat], &[[f64; 5]]),
     (z_re, z_im): (&[f64], &[f64]),
     out: (&mut [f64], &mut [f64]),
 ) {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has just been found to support AVX2.
-        return unsafe { bin_averages_avx2((s, p), phase_nm, (centre, width), (z_re, z_im), out) };
+        return unsafe { bin_averages_avx2((s, p), phase_nm, samples, (z_re, z_im), out) };
     }
-    bin_averages_body((s, p), phase_nm, (centre, width), (z_re, z_im), out)
+    bin_averages_body((s, p), phase_nm, samples, (z_re, z_im), out)
 }
 
-/// `bin_averages` compiled for AVX2 as well, four bins to a vector instead of two (without FMA,
+/// `bin_averages` compiled for AVX2 as well, four samples to a vector instead of two (without FMA,
 /// whose single rounding would change the values).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn bin_averages_avx2(
     airy: (&AirySeries, &AirySeries),
     phase_nm: f64,
-    bins: (&[f64], &[f64]),
+    samples: (&[f64], &[Hat], &[[f64; 5]]),
     z: (&[f64], &[f64]),
     out: (&mut [f64], &mut [f64]),
 ) {
-    bin_averages_body(airy, phase_nm, bins, z, out)
+    bin_averages_body(airy, phase_nm, samples, z, out)
 }
 
 #[inline(always)]
 fn bin_averages_body(
     (s, p): (&AirySeries, &AirySeries),
     phase_nm: f64,
-    (centre, width): (&[f64], &[f64]),
+    (kappa, hats, moments): (&[f64], &[Hat], &[[f64; 5]]),
     (z_re, z_im): (&[f64], &[f64]),
     (out_s, out_p): (&mut [f64], &mut [f64]),
 ) {
     let n = out_s.len();
-    let (out_p, width, z_re, z_im) = (&mut out_p[..n], &width[..n], &z_re[..n], &z_im[..n]);
+    let (out_p, moments, z_re, z_im) = (&mut out_p[..n], &moments[..n], &z_re[..n], &z_im[..n]);
     for k in 0..n {
-        let w = phase_nm * width[k];
-        let (r_s, ok_s) = s.cheap_average(z_re[k], z_im[k], w);
-        let (r_p, ok_p) = p.cheap_average(z_re[k], z_im[k], w);
+        let [m1, m2, m3, m4, above] = moments[k];
+        let (r_s, ok_s) = s.cheap_average(z_re[k], z_im[k], phase_nm, [m1, m2, m3, m4], above);
+        let (r_p, ok_p) = p.cheap_average(z_re[k], z_im[k], phase_nm, [m1, m2, m3, m4], above);
         out_s[k] = if ok_s { r_s } else { f64::NAN };
         out_p[k] = if ok_p { r_p } else { f64::NAN };
     }
     for (series, out) in [(s, out_s), (p, out_p)] {
+        let mut memo = Antiderivatives::default();
         for (k, o) in out.iter_mut().enumerate() {
             if o.is_nan() {
                 let z = Complex64::new(z_re[k], z_im[k]);
-                let bin = PhaseBin { delta: phase_nm * centre[k], z, width: phase_nm * width[k] };
-                *o = series.bin_average(&bin).clamp(0.0, 1.0);
+                let bin = PhaseBin::at(phase_nm, kappa[k], z, hats[k]);
+                *o = series.bin_average_with(&bin, &mut memo).clamp(0.0, 1.0);
             }
         }
     }
 }
 
-/// The s-p cross terms of one film crossing at one angle: the bin averages of r_s conj(r_p) and
+/// The s-p cross terms of one film crossing at one angle: the hat means of r_s conj(r_p) and
 /// of t_s conj(t_p) (the latter scaled to intensity transmittance), which, with R and T = 1 - R
 /// per polarisation, make the crossing's Mueller matrices (runtime/TRANSPORT.md, Eq. T3-T5).
 /// Both are written like Eq. 6, K0 + K_s g(q_s) + conj(K_p g(q_p)) with g(q) = z / (1 - q z), so
-/// that a spectral bin averages them in closed form as Eq. 8 averages R (Eq. T6).
+/// that a spectral sample's hat averages them as Eq. 8 averages R (Eq. T6).
 #[derive(Clone, Copy, Debug)]
 pub struct FilmCrossTerms {
     /// The bare n1|n3 interface's (r_s conj(r_p), t_s conj(t_p)), for d = 0.
@@ -401,31 +577,18 @@ struct CrossSeries {
 }
 
 impl CrossSeries {
-    /// The series at the bin averages `g` = (mean g(q_s), mean g(q_p)), which the reflected and
+    /// The series at the hat means `g` = (mean g(q_s), mean g(q_p)), which the reflected and
     /// the transmitted series share.
     fn at(&self, g: [Complex64; 2]) -> Complex64 {
         self.k0 + self.k_s * g[0] + (self.k_p * g[1]).conj()
     }
 }
 
-/// The mean of g = z / (1 - q z), z = e^{i delta}, over the bin's phase interval (Eq. T7): the
-/// antiderivative (i / q) ln(1 - q z) taken between the ends as one logarithm of their ratio,
-/// 1 + x, so that a narrow bin (small x) loses nothing to cancellation. |q| < 1 keeps 1 - q z in
-/// the right half-plane, so the logarithm is continuous and a bin spanning many fringes is exact.
+/// The mean of g = z / (1 - q z), z = e^{i delta}, over the sample's hat (Eq. T7): `hat_mean`,
+/// within TAYLOR_TOLERANCE of the closed form.
 fn harmonic_bin_average(q: Complex64, bin: &PhaseBin) -> Complex64 {
-    let (w, z_c) = (bin.width, bin.z);
-    if w == 0.0 {
-        return z_c / (1.0 - q * z_c);
-    }
-    let (sin_half, cos_half) = (0.5 * w).sin_cos();
-    if q == Complex64::ZERO {
-        return z_c * (sin_half / (0.5 * w));
-    }
-    let z_a = z_c * Complex64::new(cos_half, -sin_half);
-    // (1 - q z_b) / (1 - q z_a) = 1 + x, with z_b - z_a = 2 i sin(W / 2) z_c.
-    let x = -(q * z_c * Complex64::new(0.0, 2.0 * sin_half)) / (1.0 - q * z_a);
-    let ln = Complex64::new(0.5 * (x.re * (2.0 + x.re) + x.im * x.im).ln_1p(), x.im.atan2(1.0 + x.re));
-    Complex64::i() * ln / (q * w)
+    let q_abs = q.norm();
+    hat_mean(q, q_abs, &HatBounds::new(q_abs, 1.0), bin, &mut Antiderivatives::default())
 }
 
 impl FilmStack {
@@ -590,12 +753,144 @@ mod tests {
         FilmStack { eta_outer: 1.0, eta_film: 2.4, eta_inner: 1.5 },
     ];
 
-    /// Every form of `bin_average` (point value, Taylor, fourth order, logarithms) within
-    /// TAYLOR_TOLERANCE of the exact mean of R over the bin, the integral of Eq. 8 taken with
-    /// complex logarithms, on bins of every width from near a sharp fringe's peak to far from it.
+    /// A random sample hat at a random film phase, of total reach 10^-4..3 radians, with the node
+    /// near the peak of q's fringe for half of them.
+    fn random_bin(rng: &mut rand_pcg::Pcg64, q: Complex64, reach: std::ops::Range<f64>) -> PhaseBin {
+        use rand::RngExt;
+        let lambda = rng.random_range(361.0..829.0);
+        let step = [1.0, 5.0, 29.375][rng.random_range(0..3)];
+        let (_, hat) = Hat::new(lambda, step);
+        let width = 10f64.powf(rng.random_range(reach));
+        let offset = if rng.random_bool(0.5) {
+            10f64.powf(rng.random_range(-5.0..0.5)) * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
+        } else {
+            rng.random_range(-PI..PI)
+        };
+        let delta = -q.arg() + offset;
+        let phase_nm = width / (hat.below + hat.above);
+        let ends = [delta - phase_nm * hat.below, delta + phase_nm * hat.above];
+        PhaseBin { delta, z: Complex64::from_polar(1.0, delta), phase_nm, hat, ends }
+    }
+
+    /// The mean of f over the bin's hat by composite Simpson on each side, 2n panels a side.
+    fn hat_quadrature(bin: &PhaseBin, n: usize, f: impl Fn(f64) -> Complex64) -> Complex64 {
+        let (a, b) = (bin.phase_nm * bin.hat.below, bin.phase_nm * bin.hat.above);
+        let side = |reach: f64, sign: f64| {
+            let h = reach / (2 * n) as f64;
+            (0..=2 * n)
+                .map(|k| {
+                    let t = k as f64 * h;
+                    let simpson = if k == 0 || k == 2 * n {
+                        1.0
+                    } else if k % 2 == 1 {
+                        4.0
+                    } else {
+                        2.0
+                    };
+                    f(bin.delta + sign * t) * ((1.0 - t / reach) * simpson * h / 3.0)
+                })
+                .sum::<Complex64>()
+        };
+        (side(a, -1.0) + side(b, 1.0)) * (2.0 / (a + b))
+    }
+
+    /// The closed form of the hat mean (the dilogarithm's second differences) against quadrature,
+    /// away from the sharpest fringes, where Simpson's rule converges, and on hats of at least
+    /// 0.01 rad (narrower ones lose digits to the differences, and take the Taylor forms).
+    #[test]
+    fn the_closed_hat_mean_is_the_integral() {
+        use rand::SeedableRng;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let mut worst = 0.0f64;
+        for stack in STACKS {
+            for &cos in &[1.0, 0.5, 0.05] {
+                let Some((_, s, p)) = stack.at(cos).propagating() else { continue };
+                for a in [s, p] {
+                    for _ in 0..40 {
+                        let bin = random_bin(&mut rng, a.q, -2.0..0.5);
+                        let want = hat_quadrature(&bin, 4000, |d| {
+                            Complex64::from_polar(1.0, d) / (1.0 - a.q * Complex64::from_polar(1.0, d))
+                        });
+                        let got = hat_mean_closed(a.q, &bin, &mut Antiderivatives::default());
+                        worst = worst.max((got - want).norm());
+                        assert!(
+                            (got - want).norm() < 1e-9,
+                            "{stack:?} cos {cos} {bin:?}: {got} against {want}"
+                        );
+                    }
+                }
+            }
+        }
+        eprintln!("closed hat mean against quadrature: worst {worst:.2e}");
+    }
+
+    /// The hat's transform (series and closed forms, with their derivatives) against the integral.
+    #[test]
+    fn the_hat_transform_is_the_integral() {
+        let (_, hat) = Hat::new(400.0, 1.0);
+        for u in [0.0, 1e3, 0.049 / hat.above, 0.051 / hat.above, 1e5, 3e6] {
+            let got = hat_transform(hat.below, hat.above, u);
+            let bin =
+                PhaseBin { delta: 0.0, z: Complex64::ONE, phase_nm: 1.0, hat, ends: [-hat.below, hat.above] };
+            for (k, got) in got.iter().enumerate() {
+                let want = hat_quadrature(&bin, 20000, |t| {
+                    Complex64::new(0.0, t).powu(k as u32) * Complex64::from_polar(1.0, u * t)
+                });
+                let scale = (hat.above + hat.below).powi(k as i32);
+                assert!((got - want).norm() < 1e-10 * scale, "u {u} derivative {k}: {got} against {want}");
+            }
+        }
+    }
+
+    /// The hat mean to full precision: the Taylor series about the node summed until its terms
+    /// vanish where the fringe's pole is over twice the hat's reach away (its terms then fall at
+    /// least as 2^-k), the closed form elsewhere.
+    fn hat_mean_reference(q: Complex64, bin: &PhaseBin) -> Complex64 {
+        let (a, b) = (bin.phase_nm * bin.hat.below, bin.phase_nm * bin.hat.above);
+        let zeta = q * bin.z;
+        let m = (1.0 - zeta).norm() - q.norm() * b;
+        if m <= 2.0 * b.max(a) * q.norm() || a + b > 1.0 {
+            return hat_mean_closed(q, bin, &mut Antiderivatives::default());
+        }
+        // g^(k) = i^k z P_k(zeta) / (1 - zeta)^(k+1), P_k the Eulerian polynomial (coefficients by
+        // A(n, j) = (n - j) A(n-1, j-1) + (j + 1) A(n-1, j)), and E[t^k] of the hat; in scaled
+        // factors that cannot overflow: P_k / k!, (d s)^k and E[t^k] / s^k with s = the larger reach.
+        let d = (1.0 - zeta).inv();
+        let scale = b.max(a);
+        let (a_s, b_s) = (a / scale, b / scale);
+        let mut eulerian = vec![1.0f64];
+        let (mut sum, mut ds_k, mut i_k) = (Complex64::ZERO, Complex64::ONE, Complex64::ONE);
+        for k in 0..200usize {
+            if k > 0 {
+                eulerian = (0..k)
+                    .map(|j| {
+                        let left = if j > 0 { (k - j) as f64 * eulerian[j - 1] } else { 0.0 };
+                        let right = if j < eulerian.len() { (j + 1) as f64 * eulerian[j] } else { 0.0 };
+                        (left + right) / k as f64
+                    })
+                    .collect();
+                ds_k *= d * scale;
+                i_k *= Complex64::i();
+            }
+            let p_k = eulerian.iter().rev().fold(Complex64::ZERO, |acc, &c| acc * zeta + c);
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let moment = 2.0 * (b_s.powi(k as i32 + 1) + sign * a_s.powi(k as i32 + 1)) * scale
+                / ((a + b) * ((k + 1) * (k + 2)) as f64);
+            let term = i_k * bin.z * d * p_k * ds_k * moment;
+            sum += term;
+            if k > 4 && term.norm() < 1e-18 * sum.norm() {
+                break;
+            }
+        }
+        sum
+    }
+
+    /// Every form of `bin_average` (Taylor of order 1, 3 and 5, closed) within TAYLOR_TOLERANCE of
+    /// the hat mean to full precision, on hats of every width from near a sharp fringe's peak to
+    /// far from it.
     #[test]
     fn bin_averages_are_within_their_tolerance_of_the_integral() {
-        use rand::{RngExt, SeedableRng};
+        use rand::SeedableRng;
         let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
         let mut forms = [0usize; 4];
         let mut worst = [0.0f64; 4];
@@ -604,36 +899,19 @@ mod tests {
                 let Some((_, s, p)) = stack.at(cos).propagating() else { continue };
                 for a in [s, p] {
                     for _ in 0..20_000 {
-                        let width = 10f64.powf(rng.random_range(-4.0..0.5));
-                        // Half the bins near the peak of the fringe, where 1 - q z is smallest.
-                        let offset = if rng.random_bool(0.5) {
-                            10f64.powf(rng.random_range(-5.0..0.5))
-                                * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
-                        } else {
-                            rng.random_range(-PI..PI)
-                        };
-                        let delta = -a.q.arg() + offset;
-                        let bin = PhaseBin { delta, z: Complex64::from_polar(1.0, delta), width };
-                        let end = |side: f64| {
-                            (1.0 - a.q * Complex64::from_polar(1.0, delta + 0.5 * side * width)).ln()
-                        };
-                        let exact = if a.q == Complex64::ZERO {
-                            a.bin_average(&bin)
-                        } else {
-                            a.a0 + 2.0 * (Complex64::i() * a.b / a.q * (end(1.0) - end(-1.0))).re / width
-                        };
+                        let bin = random_bin(&mut rng, a.q, -4.0..0.5);
+                        let exact = a.a0 + 2.0 * (a.b * hat_mean_reference(a.q, &bin)).re;
                         let error = (a.bin_average(&bin) - exact).abs();
-                        assert!(
-                            error <= TAYLOR_TOLERANCE,
-                            "{stack:?} cos {cos} delta {delta} width {width}: {error}"
-                        );
-                        let w2 = width * width;
-                        let m = (1.0 - a.q * bin.z).norm() - 0.5 * a.q_abs * width;
-                        let form = if m > 0.0 && a.point_bound * w2 <= m.powi(3) {
+                        assert!(error <= TAYLOR_TOLERANCE, "{stack:?} cos {cos} {bin:?}: {error}");
+                        let phi = bin.phase_nm;
+                        let [_, m2, _, m4, e6] = bin.hat.moments;
+                        let m = (1.0 - a.q * bin.z).norm() - a.q_abs * phi * bin.hat.above;
+                        let [b_1, b_3, b_5] = a.bounds.0;
+                        let form = if m > 0.0 && b_1 * phi.powi(2) * m2 <= m.powi(3) {
                             0
-                        } else if m > 0.0 && a.taylor_bound * w2 * w2 <= m.powi(5) {
+                        } else if m > 0.0 && b_3 * phi.powi(4) * m4 <= m.powi(5) {
                             1
-                        } else if m > 0.0 && a.fourth_bound * w2 * w2 * w2 <= m.powi(7) {
+                        } else if m > 0.0 && b_5 * phi.powi(6) * e6 <= m.powi(7) {
                             2
                         } else {
                             3
@@ -645,14 +923,14 @@ mod tests {
             }
         }
         eprintln!(
-            "bins by form (point, Taylor, fourth order, logarithms): {forms:?}, worst error {:?}",
+            "hats by form (order 1, 3, 5, closed): {forms:?}, worst error {:?}",
             worst.map(|w| format!("{w:.2e}"))
         );
         assert!(forms.iter().all(|&n| n > 1000), "{forms:?}");
     }
 
-    /// The batched bin averages, portable and AVX2, are `bin_average`'s values exactly: the same
-    /// choice of form and the same operations, bin by bin.
+    /// The batched hat means, portable and AVX2, are `bin_average`'s values exactly: the same
+    /// choice of form and the same operations, sample by sample.
     #[test]
     fn batched_bin_averages_are_bin_average() {
         use rand::{RngExt, SeedableRng};
@@ -662,27 +940,25 @@ mod tests {
                 let Some((phase_per_nm, s, p)) = stack.at(cos).propagating() else { continue };
                 for &d in &[3.0, 400.0, 2000.0, 1e5] {
                     let n = 203;
-                    let lambdas: Vec<f64> = (0..n).map(|_| rng.random_range(360.0..830.0)).collect();
-                    let (centre, width): (Vec<f64>, Vec<f64>) =
-                        lambdas.iter().map(|&l| PhaseBin::factors(l, 1.0)).unzip();
+                    let (kappa, hats): (Vec<f64>, Vec<Hat>) =
+                        (0..n).map(|_| Hat::new(rng.random_range(360.0..830.0), 1.0)).unzip();
+                    let moments: Vec<[f64; 5]> = hats.iter().map(Hat::low_moments).collect();
                     let phase_nm = phase_per_nm * d;
                     let (z_im, z_re): (Vec<f64>, Vec<f64>) =
-                        centre.iter().map(|c| (phase_nm * c).sin_cos()).unzip();
+                        kappa.iter().map(|c| (phase_nm * c).sin_cos()).unzip();
                     let want = |series: &AirySeries| -> Vec<f64> {
                         (0..n)
                             .map(|k| {
-                                let bin = PhaseBin {
-                                    delta: phase_nm * centre[k],
-                                    z: Complex64::new(z_re[k], z_im[k]),
-                                    width: phase_nm * width[k],
-                                };
+                                let z = Complex64::new(z_re[k], z_im[k]);
+                                let bin = PhaseBin::at(phase_nm, kappa[k], z, hats[k]);
                                 series.bin_average(&bin).clamp(0.0, 1.0)
                             })
                             .collect()
                     };
                     let (mut portable, mut dispatched) =
                         ([vec![0.0; n], vec![0.0; n]], [vec![0.0; n], vec![0.0; n]]);
-                    let args = ((&s, &p), phase_nm, (&centre[..], &width[..]), (&z_re[..], &z_im[..]));
+                    let args =
+                        ((&s, &p), phase_nm, (&kappa[..], &hats[..], &moments[..]), (&z_re[..], &z_im[..]));
                     let [ps, pp] = &mut portable;
                     bin_averages_body(args.0, args.1, args.2, args.3, (ps, pp));
                     let [ds, dp] = &mut dispatched;
@@ -733,15 +1009,14 @@ mod tests {
                 for &(d, bin_nm) in &[(5.0, 1.0), (400.0, 1.0), (3000.0, 5.0), (1e5, 8.0)] {
                     let lambda = 555.0;
                     let bin = PhaseBin::new(4.0 * PI * stack.eta_film * c2.re * d, lambda, bin_nm);
-                    let n = 20_000;
-                    let mut want = [Complex64::ZERO; 2];
-                    for k in 0..n {
-                        let delta = bin.delta + bin.width * ((k as f64 + 0.5) / n as f64 - 0.5);
-                        let ([r_s, r_p, t_s, t_p], gain) =
-                            amplitudes_direct(&stack, cos, Complex64::new(delta, 0.0));
-                        want[0] += r_s * r_p.conj() / n as f64;
-                        want[1] += t_s * t_p.conj() * gain / n as f64;
-                    }
+                    let term = |i: usize| {
+                        hat_quadrature(&bin, 10_000, |delta| {
+                            let ([r_s, r_p, t_s, t_p], gain) =
+                                amplitudes_direct(&stack, cos, Complex64::new(delta, 0.0));
+                            [r_s * r_p.conj(), t_s * t_p.conj() * gain][i]
+                        })
+                    };
+                    let want = [term(0), term(1)];
                     let got = cross.at(d, lambda, bin_nm);
                     for i in 0..2 {
                         let at = format!("{stack:?} cos {cos} d {d} bin {bin_nm}: term {i}");

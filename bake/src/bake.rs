@@ -3,6 +3,7 @@
 //! direct sum elsewhere (near grazing incidence).
 
 use crate::airy::{FilmStack, Polarised};
+use crate::coherence;
 use crate::fresnel::{cos_theta_in, fresnel_r};
 use crate::lut::{Lut, LutSpec};
 use crate::spectral::{DirectSum, Spectrum, WavelengthGrid};
@@ -31,28 +32,56 @@ pub fn bake(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> Lut {
 /// for an error report to reuse.
 pub fn bake_with_transform(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> (Lut, SpectralTransform) {
     let spectrum = spectrum_for(spec);
-    let harmonics = transform::lut_rows(spec, &spectrum);
+    let envelope = transform::envelope_for(spec, &spectrum);
     let done = AtomicUsize::new(0);
-    let finish_row = |rgb: Vec<Polarised<DVec3>>| -> Row {
+    let white: DVec3 = spectrum.samples.iter().map(|s| s.rgb_weight).sum();
+    // In a table of thick films, each row's texels past that row's own coherence limit take the
+    // incoherent sum, within INCOHERENT_DE of their colour: near grazing incidence that is from a
+    // few micrometres on, where the direct sum would take the closed form at every sample.
+    let columns: Vec<usize> = match &envelope {
+        Some(envelope) => coherence::row_limits(spec, &spectrum, envelope)
+            .into_iter()
+            .map(|limit| match limit {
+                Some(limit) => (0..spec.width).take_while(|&i| spec.thickness_at(i) < limit).count().max(1),
+                None => spec.width,
+            })
+            .collect(),
+        None => vec![spec.width; spec.height],
+    };
+    let (harmonics, reach) = transform::lut_rows(spec, &spectrum, envelope.as_ref(), &columns);
+    let finish_row = |row: usize, mut rgb: Vec<Polarised<DVec3>>| -> Row {
+        let incoherent = coherence::incoherent(&spec.stack, spec.cos_at(row)).map(|r| white * r);
+        rgb.resize(spec.width, incoherent);
+        if spec.incoherent_tail {
+            *rgb.last_mut().expect("a row of at least two texels") = incoherent;
+        }
         progress(done.fetch_add(1, Ordering::Relaxed) + 1);
         let texel = |rgb: DVec3| rgb.as_vec3().to_array().map(|c| spec.precision.round(c));
         rgb.into_iter().map(|rgb| rgb.map(texel)).collect()
     };
-    let (transform, mut rows): (SpectralTransform, Vec<Option<Row>>) = rayon::join(
-        || SpectralTransform::new(&spectrum, transform::u_max_of(&harmonics, spec)),
+    // The directly summed rows are few and each costs as much as dozens of the others: one task
+    // each, so that both cores share them while the transform's table is built.
+    let direct: Vec<usize> = (0..spec.height).filter(|&row| harmonics[row].is_none()).collect();
+    let (transform, direct_rows): (SpectralTransform, Vec<Row>) = rayon::join(
+        || SpectralTransform::new(&spectrum, reach, envelope),
         || {
-            (0..spec.height)
-                .into_par_iter()
-                .map(|row| match harmonics[row] {
-                    Some(_) => None,
-                    None => Some(finish_row(bake_row(spec, &spectrum, spec.cos_at(row)))),
-                })
+            direct
+                .par_iter()
+                .with_max_len(1)
+                .map(|&row| finish_row(row, bake_row(spec, &spectrum, spec.cos_at(row), columns[row])))
                 .collect()
         },
     );
+    let mut rows: Vec<Option<Row>> = vec![None; spec.height];
+    for (&row, texels) in direct.iter().zip(direct_rows) {
+        rows[row] = Some(texels);
+    }
     rows.par_iter_mut().zip(&harmonics).enumerate().for_each(|(row, (texels, h))| {
         if let Some(h) = h {
-            *texels = Some(finish_row(transform_row(spec, &spectrum, &transform, spec.cos_at(row), h)));
+            *texels = Some(finish_row(
+                row,
+                transform_row(spec, &spectrum, &transform, spec.cos_at(row), h, columns[row]),
+            ));
         }
     });
     (Lut { spec: *spec, texels: rows.into_iter().flatten().flatten().collect() }, transform)
@@ -65,15 +94,18 @@ pub fn transform_row(
     transform: &SpectralTransform,
     cos_theta_1: f64,
     harmonics: &Polarised<Harmonics>,
+    columns: usize,
 ) -> Vec<Polarised<DVec3>> {
     let film = spec.stack.at(cos_theta_1);
-    (0..spec.width)
+    let sum = DirectSum::new(spectrum);
+    (0..columns)
         .map(|i| {
             let d_nm = spec.thickness_at(i);
-            // d = 0 is the bare interface (Eq. 9), which has no harmonics.
+            // d = 0 is the bare interface (Eq. 9), which has no harmonics; a texel whose series is
+            // too long for the table is summed on its own.
             match (transform.film_rgb(&harmonics.s, d_nm), transform.film_rgb(&harmonics.p, d_nm)) {
                 (Some(s), Some(p)) => Polarised { s, p },
-                _ => spectrum.film_rgb_polarised_at(&film, d_nm),
+                _ => sum.film_rgb_polarised_at(&film, d_nm),
             }
         })
         .collect()
@@ -83,10 +115,15 @@ pub fn transform_row(
 /// thickness (but for the order of the sum). On either thickness axis d is a polynomial of degree 2 in the
 /// column index, and so is each bin's phase: the phasors e^{i delta} are advanced by two complex
 /// multiplications instead of a sine and cosine, all wavelengths of a column in one pass.
-pub fn bake_row(spec: &LutSpec, spectrum: &Spectrum, cos_theta_1: f64) -> Vec<Polarised<DVec3>> {
+pub fn bake_row(
+    spec: &LutSpec,
+    spectrum: &Spectrum,
+    cos_theta_1: f64,
+    columns: usize,
+) -> Vec<Polarised<DVec3>> {
     let film = spec.stack.at(cos_theta_1);
     let sum = DirectSum::new(spectrum);
-    let d: Vec<f64> = (0..spec.width).map(|i| spec.thickness_at(i)).collect();
+    let d: Vec<f64> = (0..columns).map(|i| spec.thickness_at(i)).collect();
     let Some((phase_per_nm, airy_s, airy_p)) = film.propagating() else {
         return d.iter().map(|&d_nm| spectrum.film_rgb_polarised_at(&film, d_nm)).collect();
     };

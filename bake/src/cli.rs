@@ -188,7 +188,7 @@ pub fn run() -> Result<()> {
 }
 
 fn bake_command(args: &BakeArgs) -> Result<()> {
-    let base = LutSpec {
+    let asked = LutSpec {
         width: args.size.0,
         height: args.size.1,
         thickness_nm: args.thickness,
@@ -200,7 +200,18 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
         step_nm: args.physics.step()?,
         precision: args.precision,
         primaries: args.physics.primaries,
+        incoherent_tail: false,
     };
+    let (thickness_nm, incoherent_tail) = sizing::coherent_range(&asked, asked.thickness_nm, &[asked.stack]);
+    if incoherent_tail {
+        eprintln!(
+            "films past {:.0} nm stay within dE2000 {} of the incoherent sum at every angle: the table \
+             stops there, and its last column holds that sum for thicker films",
+            thickness_nm.1,
+            thinfilm_bake::coherence::INCOHERENT_DE
+        );
+    }
+    let base = LutSpec { thickness_nm, incoherent_tail, ..asked };
     let (lut, error) = match args.max_error {
         None => {
             let (lut, transform) =

@@ -8,6 +8,7 @@ pub mod atomic_file;
 pub mod bake;
 pub mod belcour;
 pub mod cie;
+pub mod coherence;
 pub mod colour;
 pub mod fresnel;
 pub mod lut;

@@ -11,8 +11,10 @@ use std::str::FromStr;
 /// Bumped whenever the meaning of a header key or of the texels changes.
 /// Version 2 adds the `primaries` key; version 1 files, which lack it, are Rec.709. Version 3
 /// holds the reflectance of s and of p light apart (channels s.R, s.G, s.B, p.R, p.G, p.B);
-/// the files before it hold their mean only, which the renderer cannot split again.
-pub const FORMAT_VERSION: u32 = 3;
+/// the files before it hold their mean only, which the renderer cannot split again. Version 4
+/// integrates the spectrum joined linearly between its samples (MODEL.md Eq. 8) and adds the
+/// `incoherent_tail` key.
+pub const FORMAT_VERSION: u32 = 4;
 
 /// How a physical coordinate x in [min, max] maps to the normalised texture coordinate u in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -146,6 +148,11 @@ pub struct LutSpec {
     pub precision: Precision,
     /// The RGB space of the texels.
     pub primaries: Primaries,
+    /// The last column holds the incoherent sum (Eq. 7) instead of the film at thickness_nm.1,
+    /// which is where every row's colour has come within dE2000 0.01 of it for good
+    /// (`coherence::coherence_limit`): the sampler clamps to that column, so thicker films
+    /// take the incoherent sum.
+    pub incoherent_tail: bool,
 }
 
 impl LutSpec {
@@ -163,6 +170,7 @@ impl LutSpec {
             step_nm: 1.0,
             precision: Precision::Half,
             primaries: Primaries::Rec709,
+            incoherent_tail: false,
         }
     }
 
@@ -228,13 +236,14 @@ impl fmt::Display for LutSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{}x{} {} LUT, d {}..{} nm ({}), cos {}..{} ({}), n {}|{}|{}, {} at {} nm, {}",
+            "{}x{} {} LUT, d {}..{} nm ({}{}), cos {}..{} ({}), n {}|{}|{}, {} at {} nm, {}",
             self.width,
             self.height,
             self.precision.name(),
             self.thickness_nm.0,
             self.thickness_nm.1,
             self.thickness_axis.name(),
+            if self.incoherent_tail { ", incoherent beyond" } else { "" },
             self.cos_range.0,
             self.cos_range.1,
             self.cos_axis.name(),

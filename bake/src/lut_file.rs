@@ -64,6 +64,7 @@ fn header_entries(s: &LutSpec) -> Vec<(&'static str, String)> {
         ("thickness_max_nm", s.thickness_nm.1.to_string()),
         ("thickness_axis", s.thickness_axis.name().into()),
         ("thickness_samples", s.width.to_string()),
+        ("incoherent_tail", s.incoherent_tail.to_string()),
         ("cos_min", s.cos_range.0.to_string()),
         ("cos_max", s.cos_range.1.to_string()),
         ("cos_axis", s.cos_axis.name().into()),
@@ -256,6 +257,17 @@ pub fn parse_header(text: &str) -> Result<LutSpec, LutErrorKind> {
                 ),
             ))
         }
+        // Integrated against the spectrum in 1 nm boxes, whose steps bring thick films' colour
+        // back near the sampling alias (MODEL.md Eq. 23).
+        3 => {
+            return Err(key_error(
+                "version",
+                format!(
+                    "3: this file integrates the spectrum in boxes; format version {FORMAT_VERSION} \
+                     joins its samples linearly: bake it again with thinfilm-bake"
+                ),
+            ))
+        }
         FORMAT_VERSION => get("primaries")?.parse::<Primaries>().map_err(|m| key_error("primaries", m))?,
         _ => {
             return Err(key_error(
@@ -313,5 +325,6 @@ pub fn parse_header(text: &str) -> Result<LutSpec, LutErrorKind> {
         step_nm,
         precision: get("precision")?.parse::<Precision>().map_err(|m| key_error("precision", m))?,
         primaries,
+        incoherent_tail: parse("incoherent_tail", get("incoherent_tail")?, "true or false")?,
     })
 }

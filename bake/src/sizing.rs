@@ -2,6 +2,8 @@
 //! holds: the smallest table that is as accurate as asked.
 
 use crate::accuracy::{self, Accuracy};
+use crate::airy::FilmStack;
+use crate::coherence;
 use crate::lut::{Lut, LutSpec};
 use crate::Spectrum;
 use std::time::{Duration, Instant};
@@ -55,6 +57,26 @@ pub fn smallest_meeting(
         last = Some(trial);
     }
     last.expect("the ladder is not empty")
+}
+
+/// Films thinner than this are never handed the incoherent sum, and their tables never search for
+/// the coherence limit (a few tenths of a second): the limit is tens of micrometres for soap and
+/// oil on water (MODEL.md Eq. 24).
+pub const COHERENCE_SEARCH_FROM_NM: f64 = 10_000.0;
+
+/// The thickness range a table needs for films over `range` (`spec`'s spectrum and angles,
+/// laid out alike for every stack of `stacks`), and whether it ends in the incoherent sum: where
+/// every stack's colour has come within dE2000 `coherence::INCOHERENT_DE` of it for good before
+/// the range's end, the table stops there; otherwise it is the range itself.
+pub fn coherent_range(spec: &LutSpec, (min, max): (f64, f64), stacks: &[FilmStack]) -> ((f64, f64), bool) {
+    if max <= COHERENCE_SEARCH_FROM_NM {
+        return ((min, max), false);
+    }
+    let spectrum = crate::bake::spectrum_for(spec);
+    match coherence::coherence_limit_of(spec, stacks, &spectrum) {
+        Some(limit) if min < limit && limit < max => ((min, limit), true),
+        _ => ((min, max), false),
+    }
 }
 
 /// `spec` over the thickness range `(min, max)` with as many thickness samples per unit of the

@@ -1,7 +1,7 @@
 //! Spectral integration of film reflectance against the CIE observer under an illuminant, straight
 //! to linear RGB: Rec.709, or other primaries by `Spectrum::in_primaries` (MODEL.md, Eq. 10-11b).
 
-use crate::airy::{bin_averages, AirySeries, FilmAtAngle, FilmStack, PhaseBin, Polarised};
+use crate::airy::{bin_averages, AirySeries, FilmAtAngle, FilmStack, Hat, Polarised};
 use crate::cie::{cmf_xyz, Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
 use crate::colour::{delta_e_2000, rec709_to_xyz, xyz_to_lab, Primaries, REC709_PRIMARIES_XY};
 use glam::{DMat3, DVec3};
@@ -130,28 +130,31 @@ impl Spectrum {
     }
 }
 
-/// The direct spectral sum of a `Spectrum` laid out for many films: each sample's phase factors
-/// (`PhaseBin::factors`) and RGB weight one array each, so that a film's bin averages at every
-/// wavelength run in one vectorised pass (`airy::bin_averages`). Its colours are
+/// The direct spectral sum of a `Spectrum` laid out for many films: each sample's node
+/// kappa_j, hat (`Hat::new`), hat moments and RGB weight one array each, so that a film's hat
+/// means at every wavelength run in one vectorised pass (`airy::bin_averages`). Its colours are
 /// `Spectrum::film_rgb_at`'s but for the order of the sum.
 pub struct DirectSum<'a> {
     spectrum: &'a Spectrum,
-    centre: Vec<f64>,
-    width: Vec<f64>,
+    kappa: Vec<f64>,
+    hats: Vec<Hat>,
+    /// E[t], E[t^2], E[t^3], E[t^4] and the reach above, per sample.
+    moments: Vec<[f64; 5]>,
     weight: [Vec<f64>; 3],
 }
 
 impl<'a> DirectSum<'a> {
     pub fn new(spectrum: &'a Spectrum) -> Self {
-        let (centre, width) =
-            spectrum.samples.iter().map(|s| PhaseBin::factors(s.lambda_nm, s.bin_nm)).unzip();
+        let (kappa, hats): (Vec<f64>, Vec<Hat>) =
+            spectrum.samples.iter().map(|s| Hat::new(s.lambda_nm, s.bin_nm)).unzip();
+        let moments = hats.iter().map(Hat::low_moments).collect();
         let weight = std::array::from_fn(|c| spectrum.samples.iter().map(|s| s.rgb_weight[c]).collect());
-        DirectSum { spectrum, centre, width, weight }
+        DirectSum { spectrum, kappa, hats, moments, weight }
     }
 
-    /// The bins' centres in phase per unit of `phase_nm` = 4 pi n2 cos(theta_2) d, one a sample.
+    /// The samples' nodes kappa_j: their phase per unit of `phase_nm` = 4 pi n2 cos(theta_2) d.
     pub fn centres(&self) -> &[f64] {
-        &self.centre
+        &self.kappa
     }
 
     /// Linear RGB of s and of p light of a propagating film (`FilmAtAngle::propagating`'s series
@@ -164,10 +167,10 @@ impl<'a> DirectSum<'a> {
         z: (&[f64], &[f64]),
         scratch: &mut Vec<f64>,
     ) -> Polarised<DVec3> {
-        let n = self.centre.len();
+        let n = self.kappa.len();
         scratch.resize(2 * n, 0.0);
         let (r_s, r_p) = scratch.split_at_mut(n);
-        bin_averages(airy, phase_nm, (&self.centre, &self.width), z, (r_s, r_p));
+        bin_averages(airy, phase_nm, (&self.kappa, &self.hats, &self.moments), z, (r_s, r_p));
         // Four partial sums a channel, so that the dot products vectorise.
         let rgb = |r: &[f64]| {
             DVec3::from_array(self.weight.each_ref().map(|w| {
@@ -192,7 +195,7 @@ impl<'a> DirectSum<'a> {
             Some((phase_per_nm, s, p)) if d_nm > 0.0 => {
                 let phase_nm = phase_per_nm * d_nm;
                 let (z_im, z_re): (Vec<f64>, Vec<f64>) =
-                    self.centre.iter().map(|c| (phase_nm * c).sin_cos()).unzip();
+                    self.kappa.iter().map(|c| (phase_nm * c).sin_cos()).unzip();
                 self.rgb_from_phasors((&s, &p), phase_nm, (&z_re, &z_im), &mut Vec::new())
             }
             _ => self.spectrum.film_rgb_polarised_at(film, d_nm),

@@ -2,19 +2,21 @@
 //! non-dispersive, so at one angle the Fourier coefficients of the Airy reflectance in the phase
 //! (Eq. 6) do not depend on the wavelength: a film's colour is a short sum over harmonics m of one
 //! complex function F_c(u) per colour channel, read at u = m phase_per_nm d. F_c depends on the
-//! spectrum alone and is tabulated once, with the bin average of Eq. 8 folded in. Truncation and
+//! spectrum alone and is tabulated once, with the hat mean of Eq. 8 folded in. Truncation and
 //! interpolation are bounded, so that a colour is within TAYLOR_TOLERANCE (per unit of the
 //! channel's absolute weight) of Eq. 8 summed exactly, as the direct sum is.
 
-use crate::airy::{FilmAtAngle, PhaseBin, Polarised, TAYLOR_TOLERANCE};
+use crate::airy::{hat_transform_at, FilmAtAngle, Hat, Polarised, TAYLOR_TOLERANCE};
+use crate::coherence::Envelope;
 use crate::lut::LutSpec;
 use crate::spectral::{DirectSum, Spectrum};
 use glam::DVec3;
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-/// Most harmonics a film may take; beyond (near grazing incidence, where |q| -> 1) the direct sum
-/// is cheaper and is used instead.
+/// Most harmonics a film's series is kept to. Near grazing incidence (|q| -> 1) thin films need
+/// more, and are summed directly; thick ones need fewer, as the transform has decayed where their
+/// later harmonics read it (Eq. 21).
 pub const MAX_HARMONICS: usize = 128;
 
 /// Largest sum of |C_m| that the table's interpolation bound is sized for (Eq. 22); a film with a
@@ -35,16 +37,16 @@ pub struct Harmonics {
     pub incoherent: f64,
     /// 4 pi n2 cos(theta_2): harmonic m of a film of thickness d is read at u = m phase_per_nm d.
     pub phase_per_nm: f64,
-    /// C_m = B_s q_s^(m-1) + B_p q_p^(m-1) for m = 1, 2, ..., as many as keep the truncation
-    /// within TAYLOR_TOLERANCE / 2 (Eq. 21).
+    /// C_m = B_s q_s^(m-1) + B_p q_p^(m-1) for m = 1, 2, ..., up to MAX_HARMONICS.
     pub c: Vec<Complex64>,
-    /// sum |C_m|, the factor of the interpolation error (Eq. 22).
-    pub c_abs_sum: f64,
+    /// rest[m] >= sum_{k > m} |C_k| (Eq. 21), and prefix[m] = sum_{k <= m} |C_k| (Eq. 22), for
+    /// m = 0..=c.len().
+    rest: Vec<f64>,
+    prefix: Vec<f64>,
 }
 
 impl Harmonics {
-    /// None for a film without a real phase (grazing incidence, evanescent film), or one whose
-    /// series needs more than MAX_HARMONICS terms or a finer table than the transform holds.
+    /// None for a film without a real phase (grazing incidence, evanescent film).
     pub fn new(film: &FilmAtAngle) -> Option<Harmonics> {
         Harmonics::of_light(film, UNPOLARISED)
     }
@@ -57,33 +59,46 @@ impl Harmonics {
         let (b_s, b_p) = (b_s * (2.0 * light.s), b_p * (2.0 * light.p));
         let abs = |c: Complex64| c.norm_sqr().sqrt();
         let (qs, qp) = (abs(q_s), abs(q_p));
-        // Eq. 21: the terms after the first M weigh at most |B| |q|^M / (1 - |q|) each polarisation,
-        // tail_s + tail_p; each step of M multiplies tail_s by |q_s| and tail_p by |q_p|.
-        let (mut tail_s, mut tail_p) = (abs(b_s) / (1.0 - qs), abs(b_p) / (1.0 - qp));
-        let mut count = 0;
-        while tail_s + tail_p > 0.5 * TAYLOR_TOLERANCE {
-            if count == MAX_HARMONICS {
-                return None;
-            }
-            (tail_s, tail_p, count) = (tail_s * qs, tail_p * qp, count + 1);
-        }
+        // Eq. 21: the terms after the first M weigh at most |B| |q|^M / (1 - |q|) each polarisation;
+        // each step of M multiplies the s part by |q_s| and the p part by |q_p|.
+        let (mut rest_s, mut rest_p) = (abs(b_s) / (1.0 - qs), abs(b_p) / (1.0 - qp));
         let (mut term_s, mut term_p) = (b_s, b_p);
-        let c: Vec<Complex64> = (0..count)
-            .map(|_| {
-                let c_m = term_s + term_p;
-                term_s *= q_s;
-                term_p *= q_p;
-                c_m
-            })
-            .collect();
-        let c_abs_sum: f64 = c.iter().map(|&c| abs(c)).sum();
+        let (mut c, mut rest, mut prefix) = (Vec::new(), vec![rest_s + rest_p], vec![0.0]);
+        while rest_s + rest_p > 0.5 * TAYLOR_TOLERANCE && c.len() < MAX_HARMONICS {
+            let c_m = term_s + term_p;
+            c.push(c_m);
+            (term_s, term_p) = (term_s * q_s, term_p * q_p);
+            (rest_s, rest_p) = (rest_s * qs, rest_p * qp);
+            rest.push(rest_s + rest_p);
+            prefix.push(prefix[prefix.len() - 1] + abs(c_m));
+        }
         let incoherent = light.s * s.incoherent() + light.p * p.incoherent();
-        (c_abs_sum <= MAX_COEFFICIENT_SUM).then_some(Harmonics { incoherent, phase_per_nm, c, c_abs_sum })
+        Some(Harmonics { incoherent, phase_per_nm, c, rest, prefix })
     }
 
-    /// Largest u the harmonics of a film of thickness `d_nm` read.
-    pub fn u_max(&self, d_nm: f64) -> f64 {
-        self.c.len() as f64 * self.phase_per_nm * d_nm
+    /// How many harmonics a film with u_1 = phase_per_nm d needs (Eq. 21): the first M after which
+    /// the rest, read where |F_c| is at most `envelope`'s bound from (M + 1) u_1 on (or its weight
+    /// without one), is within TAYLOR_TOLERANCE / 2 per unit of weight. None where the kept series
+    /// is not enough or its sum of |C_m| is beyond the table's interpolation bound (Eq. 22).
+    pub fn count_at(&self, u_1: f64, envelope: Option<&Envelope>) -> Option<usize> {
+        // Both factors fall with m, so the first M is found by bisection.
+        let within = |m: usize| {
+            let decay = envelope.map_or(1.0, |e| e.relative((m + 1) as f64 * u_1));
+            self.rest[m] * decay <= 0.5 * TAYLOR_TOLERANCE
+        };
+        let (mut m, mut end) = (0, self.c.len() + 1);
+        while m < end {
+            let mid = (m + end) / 2;
+            if within(mid) {
+                end = mid;
+            } else {
+                m = mid + 1;
+            }
+        }
+        if m > self.c.len() {
+            return None;
+        }
+        (self.prefix[m] <= MAX_COEFFICIENT_SUM).then_some(m)
     }
 }
 
@@ -98,11 +113,13 @@ pub struct SpectralTransform {
     table: Vec<[[Complex64; 3]; 3]>,
     /// F_c(0) = sum of the channel's weights: the colour of the incoherent reflectance 1.
     white: DVec3,
+    /// Where |F_c| has decayed, for tables of thick films: their later harmonics are dropped.
+    envelope: Option<Envelope>,
 }
 
 impl SpectralTransform {
-    /// The table for `spectrum` over u in [0, u_max].
-    pub fn new(spectrum: &Spectrum, u_max: f64) -> Self {
+    /// The table for `spectrum` over u in [0, u_max], truncating series by `envelope` if given.
+    pub fn new(spectrum: &Spectrum, u_max: f64, envelope: Option<Envelope>) -> Self {
         let bins = bins(spectrum);
         let (kappa_0, du) = table_layout(&bins);
         let n = (u_max.max(0.0) / du).ceil() as usize + 2;
@@ -113,42 +130,53 @@ impl SpectralTransform {
             .flat_map_iter(|k| {
                 let first = k * CHUNK;
                 let mut out = vec![[[Complex64::ZERO; 3]; 3]; CHUNK.min(n - first)];
-                for &(kappa, width, w) in &bins {
-                    let (a, b) = (kappa - kappa_0, 0.5 * width);
+                for &(kappa, hat, w) in &bins {
+                    let (a, below, above) = (kappa - kappa_0, hat.below, hat.above);
                     let u_first = first as f64 * du;
-                    let (mut shift, shift_step) =
-                        (Complex64::from_polar(1.0, u_first * a), Complex64::from_polar(1.0, du * a));
-                    let (mut cis_x, cis_x_step) =
-                        (Complex64::from_polar(1.0, u_first * b), Complex64::from_polar(1.0, du * b));
+                    let phasor = |k: f64| {
+                        (Complex64::from_polar(1.0, u_first * k), Complex64::from_polar(1.0, du * k))
+                    };
+                    let ((mut shift, shift_step), (mut e_below, below_step), (mut e_above, above_step)) =
+                        (phasor(a), phasor(-below), phasor(above));
                     for (i, o) in out.iter_mut().enumerate() {
-                        let x = (first + i) as f64 * du * b;
-                        let [s0, s1, s2] = sinc_and_derivatives(x, cis_x.re, cis_x.im);
-                        // d^n/du^n of e^{i a u} sinc(b u), scaled by du^n.
-                        let f0 = shift * s0;
-                        let f1 = shift * Complex64::new(b * s1, a * s0) * du;
-                        let f2 =
-                            shift * Complex64::new(b * b * s2 - a * a * s0, 2.0 * a * b * s1) * (du * du);
+                        let u = (first + i) as f64 * du;
+                        let [h0, h1, h2] = if below + above > 0.0 {
+                            hat_transform_at(below, above, u, e_below, e_above)
+                        } else {
+                            [Complex64::ONE, Complex64::ZERO, Complex64::ZERO]
+                        };
+                        // d^n/du^n of e^{i a u} hat(u), scaled by du^n.
+                        let i_a = Complex64::new(0.0, a);
+                        let f0 = shift * h0;
+                        let f1 = shift * (i_a * h0 + h1) * du;
+                        let f2 = shift * (i_a * i_a * h0 + i_a * h1 * 2.0 + h2) * (du * du);
                         for c in 0..3 {
                             o[c][0] += f0 * w[c];
                             o[c][1] += f1 * w[c];
                             o[c][2] += f2 * w[c];
                         }
                         shift *= shift_step;
-                        cis_x *= cis_x_step;
+                        e_below *= below_step;
+                        e_above *= above_step;
                     }
                 }
                 out
             })
             .collect();
         let white = bins.iter().map(|b| b.2).sum();
-        SpectralTransform { kappa_0, du, table, white }
+        SpectralTransform { kappa_0, du, table, white, envelope }
     }
 
-    /// The table for every film a LUT of this spec tabulates by the transform: the rows whose
-    /// harmonics are few enough, at every thickness of the table.
+    /// The table for every film a LUT of this spec tabulates by the transform (`lut_rows`).
     pub fn for_lut(spec: &LutSpec, spectrum: &Spectrum) -> Self {
-        let rows = lut_rows(spec, spectrum);
-        SpectralTransform::new(spectrum, u_max_of(&rows, spec))
+        let envelope = envelope_for(spec, spectrum);
+        let (_, reach) = lut_rows(spec, spectrum, envelope.as_ref(), &vec![spec.width; spec.height]);
+        SpectralTransform::new(spectrum, reach, envelope)
+    }
+
+    /// The envelope the table truncates series by, if any.
+    pub fn envelope(&self) -> Option<&Envelope> {
+        self.envelope.as_ref()
     }
 
     /// The direct sum's colour within its own bound (Eq. 20 where the film's harmonics allow,
@@ -170,15 +198,19 @@ impl SpectralTransform {
     /// A0 F_c(0) + Re[sum_m C_m F_c(m u_1)], u_1 = phase_per_nm d. None where the harmonics read
     /// beyond the table.
     pub fn film_rgb(&self, harmonics: &Harmonics, d_nm: f64) -> Option<DVec3> {
-        if d_nm.is_nan() || d_nm <= 0.0 || harmonics.u_max(d_nm) > self.u_max() {
+        if d_nm.is_nan() || d_nm <= 0.0 {
             return None;
         }
         let u_1 = harmonics.phase_per_nm * d_nm;
+        let count = harmonics.count_at(u_1, self.envelope.as_ref())?;
+        if count as f64 * u_1 > self.u_max() {
+            return None;
+        }
         // e^{i m u_1 kappa_0}, the factor taken out of G, advances by one multiplication per m.
         let shift_1 = Complex64::from_polar(1.0, u_1 * self.kappa_0);
         let mut shift = shift_1;
         let mut rgb = [0.0; 3];
-        for (m, &c_m) in harmonics.c.iter().enumerate() {
+        for (m, &c_m) in harmonics.c[..count].iter().enumerate() {
             let x = (m + 1) as f64 * u_1 / self.du;
             let j = x as usize;
             let k = c_m * shift;
@@ -196,14 +228,14 @@ impl SpectralTransform {
     }
 }
 
-/// Each spectral sample's bin as (centre, width) in kappa (Eq. 8), and its RGB weight.
-fn bins(spectrum: &Spectrum) -> Vec<(f64, f64, DVec3)> {
+/// Each spectral sample's node kappa_j and hat (Eq. 8), and its RGB weight.
+fn bins(spectrum: &Spectrum) -> Vec<(f64, Hat, DVec3)> {
     spectrum
         .samples
         .iter()
         .map(|s| {
-            let (kappa, width) = PhaseBin::factors(s.lambda_nm, s.bin_nm);
-            (kappa, width, s.rgb_weight)
+            let (kappa, hat) = Hat::new(s.lambda_nm, s.bin_nm);
+            (kappa, hat, s.rgb_weight)
         })
         .collect()
 }
@@ -212,9 +244,9 @@ fn bins(spectrum: &Spectrum) -> Vec<(f64, f64, DVec3)> {
 /// G_c is at most half_span^6 sum|w_c|, so the quintic Hermite error is at most
 /// sqrt(2) (half_span du / 2)^6 / 720 per unit of weight; with sum |C_m| up to MAX_COEFFICIENT_SUM
 /// that is TAYLOR_TOLERANCE / 2.
-fn table_layout(bins: &[(f64, f64, DVec3)]) -> (f64, f64) {
-    let lo = bins.iter().map(|b| b.0 - 0.5 * b.1).fold(f64::INFINITY, f64::min);
-    let hi = bins.iter().map(|b| b.0 + 0.5 * b.1).fold(0.0, f64::max);
+fn table_layout(bins: &[(f64, Hat, DVec3)]) -> (f64, f64) {
+    let lo = bins.iter().map(|b| b.0 - b.1.below).fold(f64::INFINITY, f64::min);
+    let hi = bins.iter().map(|b| b.0 + b.1.above).fold(0.0, f64::max);
     let (kappa_0, half_span) = (0.5 * (hi + lo), 0.5 * (hi - lo));
     let per_unit = 0.5 * TAYLOR_TOLERANCE / MAX_COEFFICIENT_SUM;
     (kappa_0, 2.0 / half_span * (per_unit * 720.0 / std::f64::consts::SQRT_2).powf(1.0 / 6.0))
@@ -223,77 +255,96 @@ fn table_layout(bins: &[(f64, f64, DVec3)]) -> (f64, f64) {
 /// What the parts of a bake cost on one core, in ns (release build, this project's 2-core
 /// machine; only their ratios matter): a sample of the table, a harmonic of a texel, a texel of
 /// the direct sum.
-const TABLE_SAMPLE_NS: f64 = 9.0e3;
-const HARMONIC_NS: f64 = 30.0;
-const DIRECT_TEXEL_NS: f64 = 9.6e3;
+const TABLE_SAMPLE_NS: f64 = 12.7e3;
+const HARMONIC_NS: f64 = 23.5;
+const DIRECT_TEXEL_NS: f64 = 16.1e3;
+/// A texel of the direct sum on its own, without the row's stepped phasors.
+const LONE_TEXEL_NS: f64 = 24.0e3;
 
-/// The harmonics of each row of a LUT of this spec, None where the row is summed directly: rows
-/// whose series is too long (Eq. 21), and those whose harmonics reach so far in u that extending
-/// the table for them would cost more than summing them directly (thick films at low angles).
-pub fn lut_rows(spec: &LutSpec, spectrum: &Spectrum) -> Vec<Option<Polarised<Harmonics>>> {
-    let mut rows: Vec<Option<Polarised<Harmonics>>> = (0..spec.height)
+/// Tables whose films reach past coherence::COHERENCE_SEARCH_FROM_NM truncate series by the
+/// spectrum's envelope (thick films need few harmonics); thinner ones do not need to.
+pub fn envelope_for(spec: &LutSpec, spectrum: &Spectrum) -> Option<Envelope> {
+    (spec.thickness_nm.1 > crate::sizing::COHERENCE_SEARCH_FROM_NM).then(|| Envelope::new(spectrum)).flatten()
+}
+
+/// The harmonics of each row of a LUT of this spec, None where the row is summed directly, and
+/// the u the transform's table must reach, for the first `columns[row]` texels of each row. A texel of a transform row that needs more harmonics
+/// than are kept, or reads beyond the reach, is summed directly on its own. The reach is chosen
+/// among the rows' own to minimise a cost model of measured per-sample, per-harmonic and
+/// per-texel times: a row whose harmonics read far (thick films at low angles, small tables) is
+/// summed directly instead of extending the table for it.
+pub fn lut_rows(
+    spec: &LutSpec,
+    spectrum: &Spectrum,
+    envelope: Option<&Envelope>,
+    columns: &[usize],
+) -> (Vec<Option<Polarised<Harmonics>>>, f64) {
+    let rows: Vec<Option<Polarised<Harmonics>>> = (0..spec.height)
         .map(|row| {
             let film = spec.stack.at(spec.cos_at(row));
             Some(Polarised { s: Harmonics::of_light(&film, ONLY_S)?, p: Harmonics::of_light(&film, ONLY_P)? })
         })
         .collect();
+    let thickness: Vec<f64> = (0..spec.width).map(|i| spec.thickness_at(i)).collect();
+    // Per row, each texel's reach and cost by the transform, in order of reach (None: direct).
+    let needs: Vec<Option<(Vec<f64>, Vec<f64>)>> = rows
+        .par_iter()
+        .zip(columns)
+        .map(|(h, &columns)| {
+            let h = h.as_ref()?;
+            let mut texels: Vec<(f64, f64)> = thickness[..columns]
+                .iter()
+                .map(|&d| {
+                    let u_1 = h.s.phase_per_nm * d;
+                    match (h.s.count_at(u_1, envelope), h.p.count_at(u_1, envelope)) {
+                        (Some(m_s), Some(m_p)) if d > 0.0 => {
+                            (m_s.max(m_p) as f64 * u_1, (m_s + m_p) as f64 * HARMONIC_NS)
+                        }
+                        _ => (f64::INFINITY, LONE_TEXEL_NS),
+                    }
+                })
+                .collect();
+            texels.sort_by(|a, b| a.0.total_cmp(&b.0));
+            // Reaches, and the cost of the row if the table reaches each: the texels within it by
+            // the transform, the rest on their own.
+            let reach: Vec<f64> = texels.iter().map(|t| t.0).collect();
+            let mut cost = vec![0.0; texels.len() + 1];
+            cost[0] = texels.len() as f64 * LONE_TEXEL_NS;
+            for (k, t) in texels.iter().enumerate() {
+                cost[k + 1] = cost[k] - LONE_TEXEL_NS + t.1;
+            }
+            Some((reach, cost))
+        })
+        .collect();
     let (_, du) = table_layout(&bins(spectrum));
-    let d_max = spec.thickness_nm.1;
-    let width = spec.width as f64;
-    // The table's reach, chosen among the rows' own reaches to minimise the modelled cost.
-    let cost = |reach: f64| {
-        let rows_cost: f64 = rows
-            .iter()
-            .map(|h| match h {
-                Some(h) if u_max(h, d_max) <= reach => {
-                    width * (h.s.c.len() + h.p.c.len()) as f64 * HARMONIC_NS
-                }
-                _ => width * DIRECT_TEXEL_NS,
-            })
-            .sum();
-        reach / du * TABLE_SAMPLE_NS + rows_cost
+    let direct_row = |columns: usize| columns as f64 * DIRECT_TEXEL_NS;
+    let row_cost = |need: &Option<(Vec<f64>, Vec<f64>)>, columns: usize, reach: f64| match need {
+        Some((reaches, cost)) => cost[reaches.partition_point(|&r| r <= reach)].min(direct_row(columns)),
+        None => direct_row(columns),
     };
-    let reach = rows
+    let cost = |reach: f64| {
+        reach / du * TABLE_SAMPLE_NS
+            + needs.iter().zip(columns).map(|(n, &c)| row_cost(n, c, reach)).sum::<f64>()
+    };
+    // Candidates: each row's reach at a few quantiles of its texels.
+    let reach = needs
         .iter()
         .flatten()
-        .map(|h| u_max(h, d_max))
+        .flat_map(|(reaches, _)| {
+            let finite = reaches.partition_point(|r| r.is_finite());
+            [0.25, 0.5, 0.75, 0.9, 1.0]
+                .map(|f| (finite > 0).then(|| reaches[((finite - 1) as f64 * f) as usize]))
+        })
+        .flatten()
         .chain([0.0])
         .min_by(|a, b| cost(*a).total_cmp(&cost(*b)))
         .expect("at least the empty table");
-    for h in &mut rows {
-        if h.as_ref().is_some_and(|h| u_max(h, d_max) > reach) {
-            *h = None;
-        }
-    }
-    rows
-}
-
-/// The largest u that these rows read, over the spec's thickness range.
-pub fn u_max_of(rows: &[Option<Polarised<Harmonics>>], spec: &LutSpec) -> f64 {
-    rows.iter().flatten().map(|h| u_max(h, spec.thickness_nm.1)).fold(0.0, f64::max)
-}
-
-/// The largest u either polarisation's harmonics read at thickness `d_nm`.
-fn u_max(h: &Polarised<Harmonics>, d_nm: f64) -> f64 {
-    h.s.u_max(d_nm).max(h.p.u_max(d_nm))
-}
-
-/// sinc(x) = sin(x) / x and its first two derivatives, from x, cos x and sin x; Taylor series
-/// near 0, where the closed forms cancel.
-fn sinc_and_derivatives(x: f64, cos_x: f64, sin_x: f64) -> [f64; 3] {
-    if x < 0.05 {
-        let x2 = x * x;
-        [
-            1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)),
-            -x / 3.0 * (1.0 - x2 / 10.0 * (1.0 - x2 / 28.0)),
-            -1.0 / 3.0 + x2 / 10.0 - x2 * x2 / 168.0,
-        ]
-    } else {
-        let inv_x = x.recip();
-        let s0 = sin_x * inv_x;
-        let s1 = (cos_x - s0) * inv_x;
-        [s0, s1, -s0 - 2.0 * s1 * inv_x]
-    }
+    let rows = rows
+        .into_iter()
+        .zip(needs.iter().zip(columns))
+        .map(|(h, (need, &c))| h.filter(|_| row_cost(need, c, reach) < direct_row(c)))
+        .collect();
+    (rows, reach)
 }
 
 /// Quintic Hermite basis on [0, 1]: weights of p(0), p'(0), p''(0), p(1), p'(1), p''(1).
@@ -334,17 +385,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn sinc_series_and_closed_forms_meet() {
-        for x in [0.0499999, 0.05] {
-            let a = sinc_and_derivatives(x, x.cos(), x.sin());
-            let b = sinc_and_derivatives(x + 1e-9, (x + 1e-9).cos(), (x + 1e-9).sin());
-            for k in 0..3 {
-                assert!((a[k] - b[k]).abs() < 1e-9, "{x} {k}: {a:?} {b:?}");
-            }
-        }
-    }
-
     /// The transform against the direct sum: each within TAYLOR_TOLERANCE per unit of absolute
     /// weight of Eq. 8 summed exactly, so within twice that of each other.
     #[test]
@@ -354,7 +394,7 @@ mod tests {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(12);
         let d_max = 4000.0;
         let u_max = MAX_HARMONICS as f64 * 4.0 * std::f64::consts::PI * 3.0 * d_max;
-        let transform = SpectralTransform::new(&spectrum, u_max);
+        let transform = SpectralTransform::new(&spectrum, u_max, None);
         let (mut worst, mut used) = (0.0f64, 0);
         for _ in 0..3000 {
             let stack = FilmStack {

@@ -339,13 +339,22 @@ fn film_luts(
     }
     let range = scene.thickness_range();
     let (lo, hi) = on_hand.spec.thickness_nm;
-    let fits = stacks.contains(&on_hand.spec.stack) && lo <= range.0 && range.1 <= hi;
+    // A table that ends in the incoherent sum holds every thicker film too.
+    let fits = stacks.contains(&on_hand.spec.stack)
+        && lo <= range.0
+        && (range.1 <= hi || on_hand.spec.incoherent_tail);
     if let Some(path) = settings.lut.as_ref().filter(|_| !fits) {
         eprintln!("thinfilm-render: {}", lut_misfit_notice(path, &on_hand.spec, stacks, range));
     }
     let usable = fits && on_hand.spec.primaries == settings.primaries;
     let base = LutSpec { primaries: settings.primaries, ..on_hand.spec };
-    let spec = if usable { base } else { sizing::for_range(&base, range) };
+    let spec = if usable {
+        base
+    } else {
+        // Films past the stacks' coherence limit take the incoherent sum: the table stops there.
+        let (coherent, incoherent_tail) = sizing::coherent_range(&base, range, stacks);
+        LutSpec { incoherent_tail, ..sizing::for_range(&base, coherent) }
+    };
     let limit = (max_texture_side as usize).min(lut_file::MAX_SAMPLES);
     if spec.width > limit {
         return Err(PrepareError::Settings(format!(
