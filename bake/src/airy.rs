@@ -272,14 +272,14 @@ fn hat_mean(
     let mu = [phi * m1, phi2 * m2 / 2.0, phi3 * m3 / 6.0];
     let (first, third, m) = low_orders(q, bin.z.re, bin.z.im, mu, q_abs * phi * bin.hat.above);
     let [b_1, b_3, b_5] = bounds.0;
-    let m3_ = m * m * m;
-    if m > 0.0 && b_1 * (phi2 * m2) <= m3_ {
+    let m_cubed = m * m * m;
+    if m > 0.0 && b_1 * (phi2 * m2) <= m_cubed {
         return Complex64::new(first[0], first[1]);
     }
-    if m > 0.0 && b_3 * (phi2 * phi2 * m4) <= m3_ * m * m {
+    if m > 0.0 && b_3 * (phi2 * phi2 * m4) <= m_cubed * m * m {
         return Complex64::new(third[0], third[1]);
     }
-    if m > 0.0 && b_5 * (phi3 * phi3 * e6) <= m3_ * m3_ * m {
+    if m > 0.0 && b_5 * (phi3 * phi3 * e6) <= m_cubed * m_cubed * m {
         // + E[t^4] g'''' / 24 + E[t^5] g''''' / 120, g'''' = z P_4 / (1 - zeta)^5,
         // g''''' = i z P_5 / (1 - zeta)^6; E[t^5] from the hat's reaches.
         let (a, b) = (phi * bin.hat.below, phi * bin.hat.above);
@@ -465,9 +465,9 @@ impl AirySeries {
         let mu = [phi * m1, phi2 * m2 / 2.0, phi3 * m3 / 6.0];
         let (first, third, m) = low_orders(self.q, z_re, z_im, mu, self.q_abs * phi * above);
         let [b_1, b_3, _] = self.bounds.0;
-        let m3_ = m * m * m;
-        let first_ok = (m > 0.0) & (b_1 * (phi2 * m2) <= m3_);
-        let third_ok = (m > 0.0) & (b_3 * (phi2 * phi2 * m4) <= m3_ * m * m);
+        let m_cubed = m * m * m;
+        let first_ok = (m > 0.0) & (b_1 * (phi2 * m2) <= m_cubed);
+        let third_ok = (m > 0.0) & (b_3 * (phi2 * phi2 * m4) <= m_cubed * m * m);
         let g = if first_ok { first } else { third };
         let value = self.a0 + 2.0 * (self.b.re * g[0] - self.b.im * g[1]);
         (value.clamp(0.0, 1.0), first_ok | third_ok)

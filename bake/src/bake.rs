@@ -48,7 +48,7 @@ pub fn bake_with_transform(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) ->
             .collect(),
         None => vec![spec.width; spec.height],
     };
-    let (harmonics, reach) = transform::lut_rows(spec, &spectrum, envelope.as_ref(), &columns);
+    let (harmonics, reach) = transform::lut_rows(spec, &spectrum, envelope.as_deref(), &columns);
     let finish_row = |row: usize, mut rgb: Vec<Polarised<DVec3>>| -> Row {
         let incoherent = coherence::incoherent(&spec.stack, spec.cos_at(row)).map(|r| white * r);
         rgb.resize(spec.width, incoherent);

@@ -11,11 +11,12 @@
 
 use crate::airy::FilmStack;
 use crate::lut::LutSpec;
-use crate::spectral::Spectrum;
+use crate::spectral::{SpectralSample, Spectrum};
 use crate::Polarised;
 use glam::DVec3;
 use num_complex::Complex64;
 use rayon::prelude::*;
+use std::sync::{Arc, Mutex};
 
 /// How close to the incoherent sum a film must stay, in dE2000, for the table to stop.
 pub const INCOHERENT_DE: f64 = 0.01;
@@ -26,6 +27,9 @@ const SEARCH_NM: (f64, f64) = (1.0e3, 1.0e7);
 /// What the envelope may leave unaccounted per channel beyond its samples (the far bound), and
 /// what a truncated harmonic series may: far below a colour difference of INCOHERENT_DE.
 const NEGLIGIBLE: f64 = 1e-7;
+
+/// A spectrum's samples and the envelope built for them.
+type Built = (Vec<SpectralSample>, Option<Arc<Envelope>>);
 
 /// The envelopes E_c of a spectrum's transform.
 pub struct Envelope {
@@ -41,10 +45,23 @@ pub struct Envelope {
 }
 
 impl Envelope {
-    /// None for a spectrum of points (no density, so no decay).
-    pub fn new(spectrum: &Spectrum) -> Option<Envelope> {
+    /// The envelope of `spectrum`'s transform, built once a process for each spectrum: a
+    /// renderer's start-up asks for it to size its table (`sizing::coherent_range`) and again to
+    /// bake it. None for a spectrum of points (no density, so no decay).
+    pub fn of(spectrum: &Spectrum) -> Option<Arc<Envelope>> {
+        static BUILT: Mutex<Vec<Built>> = Mutex::new(Vec::new());
+        let mut built = BUILT.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if let Some((_, envelope)) = built.iter().find(|(samples, _)| *samples == spectrum.samples) {
+            return envelope.clone();
+        }
+        let envelope = Envelope::new(spectrum).map(Arc::new);
+        built.push((spectrum.samples.clone(), envelope.clone()));
+        envelope
+    }
+
+    fn new(spectrum: &Spectrum) -> Option<Envelope> {
         // The density's nodes in order of wavenumber, zero one step beyond each end (Hat::new).
-        let mut nodes: Vec<(f64, DVec3)> = Vec::with_capacity(spectrum.samples.len() + 2);
+        let mut nodes: Vec<(f64, DVec3)> = Vec::with_capacity(3 * spectrum.samples.len());
         for s in &spectrum.samples {
             if s.bin_nm <= 0.0 {
                 return None;
@@ -177,7 +194,7 @@ pub fn row_limits(spec: &LutSpec, spectrum: &Spectrum, envelope: &Envelope) -> V
 
 /// The coherence limit over several stacks laid out alike (a renderer's LUT layers): the largest.
 pub fn coherence_limit_of(spec: &LutSpec, stacks: &[FilmStack], spectrum: &Spectrum) -> Option<f64> {
-    let envelope = Envelope::new(spectrum)?;
+    let envelope = Envelope::of(spectrum)?;
     stacks.iter().try_fold(0.0f64, |limit, &stack| {
         coherence_limit(&LutSpec { stack, ..*spec }, spectrum, &envelope).map(|d| limit.max(d))
     })

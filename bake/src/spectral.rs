@@ -16,7 +16,7 @@ pub enum WavelengthGrid {
 }
 
 /// One wavelength sample: its bin, and its weight in the spectrum's linear RGB.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpectralSample {
     pub lambda_nm: f64,
     pub bin_nm: f64,

@@ -13,6 +13,7 @@ use crate::spectral::{DirectSum, Spectrum};
 use glam::DVec3;
 use num_complex::Complex64;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Most harmonics a film's series is kept to. Near grazing incidence (|q| -> 1) thin films need
 /// more, and are summed directly; thick ones need fewer, as the transform has decayed where their
@@ -114,12 +115,12 @@ pub struct SpectralTransform {
     /// F_c(0) = sum of the channel's weights: the colour of the incoherent reflectance 1.
     white: DVec3,
     /// Where |F_c| has decayed, for tables of thick films: their later harmonics are dropped.
-    envelope: Option<Envelope>,
+    envelope: Option<Arc<Envelope>>,
 }
 
 impl SpectralTransform {
     /// The table for `spectrum` over u in [0, u_max], truncating series by `envelope` if given.
-    pub fn new(spectrum: &Spectrum, u_max: f64, envelope: Option<Envelope>) -> Self {
+    pub fn new(spectrum: &Spectrum, u_max: f64, envelope: Option<Arc<Envelope>>) -> Self {
         let bins = bins(spectrum);
         let (kappa_0, du) = table_layout(&bins);
         let n = (u_max.max(0.0) / du).ceil() as usize + 2;
@@ -170,13 +171,8 @@ impl SpectralTransform {
     /// The table for every film a LUT of this spec tabulates by the transform (`lut_rows`).
     pub fn for_lut(spec: &LutSpec, spectrum: &Spectrum) -> Self {
         let envelope = envelope_for(spec, spectrum);
-        let (_, reach) = lut_rows(spec, spectrum, envelope.as_ref(), &vec![spec.width; spec.height]);
+        let (_, reach) = lut_rows(spec, spectrum, envelope.as_deref(), &vec![spec.width; spec.height]);
         SpectralTransform::new(spectrum, reach, envelope)
-    }
-
-    /// The envelope the table truncates series by, if any.
-    pub fn envelope(&self) -> Option<&Envelope> {
-        self.envelope.as_ref()
     }
 
     /// The direct sum's colour within its own bound (Eq. 20 where the film's harmonics allow,
@@ -202,7 +198,7 @@ impl SpectralTransform {
             return None;
         }
         let u_1 = harmonics.phase_per_nm * d_nm;
-        let count = harmonics.count_at(u_1, self.envelope.as_ref())?;
+        let count = harmonics.count_at(u_1, self.envelope.as_deref())?;
         if count as f64 * u_1 > self.u_max() {
             return None;
         }
@@ -261,10 +257,10 @@ const DIRECT_TEXEL_NS: f64 = 16.1e3;
 /// A texel of the direct sum on its own, without the row's stepped phasors.
 const LONE_TEXEL_NS: f64 = 24.0e3;
 
-/// Tables whose films reach past coherence::COHERENCE_SEARCH_FROM_NM truncate series by the
+/// Tables whose films reach past `sizing::COHERENCE_SEARCH_FROM_NM` truncate series by the
 /// spectrum's envelope (thick films need few harmonics); thinner ones do not need to.
-pub fn envelope_for(spec: &LutSpec, spectrum: &Spectrum) -> Option<Envelope> {
-    (spec.thickness_nm.1 > crate::sizing::COHERENCE_SEARCH_FROM_NM).then(|| Envelope::new(spectrum)).flatten()
+pub fn envelope_for(spec: &LutSpec, spectrum: &Spectrum) -> Option<Arc<Envelope>> {
+    (spec.thickness_nm.1 > crate::sizing::COHERENCE_SEARCH_FROM_NM).then(|| Envelope::of(spectrum)).flatten()
 }
 
 /// The harmonics of each row of a LUT of this spec, None where the row is summed directly, and
