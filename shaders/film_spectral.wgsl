@@ -13,9 +13,12 @@ struct SpectralSample {
 const FILM_PI: f32 = 3.14159265358979;
 // Largest error accepted from a Taylor form of the hat mean (MODEL.md Eq. 8).
 const FILM_TAYLOR_TOLERANCE: f32 = 1e-7;
-// Below this |q| the closed form sums the hat's harmonics (|q|^k under f32's resolution within
-// FILM_HARMONICS terms); above it, the dilogarithm's second differences.
+// Below this |q|, and over hats narrower in phase than FILM_SERIES_MAX_WIDTH (twin of
+// `airy::SERIES_MAX_WIDTH`), the closed form sums the hat's harmonics (|q|^k under f32's
+// resolution within FILM_HARMONICS terms); elsewhere, the dilogarithm's second differences, which
+// cancel only over narrow hats.
 const FILM_SERIES_MAX_Q: f32 = 0.5;
+const FILM_SERIES_MAX_WIDTH: f32 = 1.0;
 const FILM_HARMONICS: u32 = 26u;
 
 // Eq. 6 for real r12 and r23 = -r12.
@@ -147,7 +150,7 @@ fn film_bin_average(airy: AiryReal, delta: f32, below: f32, above: f32) -> f32 {
         }
         return airy.a0 + 2.0 * airy.b * mean.x;
     }
-    if airy.q < FILM_SERIES_MAX_Q {
+    if airy.q < FILM_SERIES_MAX_Q && a + b < FILM_SERIES_MAX_WIDTH {
         // sum_k q^(k-1) Re[z^k phi(k)], phi the hat's transform at frequency k.
         var sum = 0.0;
         var weight = 1.0;

@@ -30,6 +30,9 @@ override OUTPUT_WORDS: u32 = 2u;
 // defaults are `Transport::DEFAULT`'s.
 override POLARISED: bool = true;
 override REFLECTED_BOUNCES: u32 = 6u;
+// Whether what is left inside a bubble after the last bounce leaves along the rest of its chord
+// series (runtime/MODEL.md Eq. M5) rather than whole in its last direction.
+override CHORD_REST: bool = true;
 
 struct Params {
     origin: vec3<f32>,
@@ -261,6 +264,11 @@ fn shade_crossing(origin: vec3<f32>, dir: vec3<f32>, hit: Crossing, footprint: f
     return Shaded(point, reflected, d_nm, reflectance, unit_s_axis, 2.0 * footprint / b.radius);
 }
 
+// Twin of `Shaded::capped`.
+fn capped_reflectance(s: Shaded) -> FilmReflectance {
+    return FilmReflectance(min(s.reflectance.s, vec3<f32>(1.0)), min(s.reflectance.p, vec3<f32>(1.0)));
+}
+
 struct Split {
     reflected: Weight,
     transmitted: Weight,
@@ -270,7 +278,7 @@ struct Split {
 // so that no crossing passes a negative share of it and a chord series R^k dies out.
 fn split_weight(s: Shaded, w: Weight) -> Split {
     let t = weight_turned(w, s.s_axis);
-    let r = FilmReflectance(min(s.reflectance.s, vec3<f32>(1.0)), min(s.reflectance.p, vec3<f32>(1.0)));
+    let r = capped_reflectance(s);
     return Split(Weight(t.s * r.s, t.p * r.p, t.s_axis),
         Weight(t.s * (vec3<f32>(1.0) - r.s), t.p * (vec3<f32>(1.0) - r.p), t.s_axis));
 }
@@ -323,13 +331,14 @@ fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, st
     var from_bubble = start_bubble;
     var w = weight;
     var radiance = vec3<f32>(0.0);
+    var last = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
     for (var k = 0u; k < REFLECTED_BOUNCES; k++) {
         if max(max_element3(abs(w.s)), max_element3(abs(w.p))) < REFLECTED_CUT {
-            break;
+            return radiance + weight_of(w, env_lookup(dir, spread));
         }
         let hit = reflected_crossing(origin, dir, self_offset(from_bubble), from_bubble);
         if !hit.found {
-            break;
+            return radiance + weight_of(w, env_lookup(dir, spread));
         }
         let s = shade_crossing(origin, dir, hit, spread * hit.t);
         let split = split_weight(s, w);
@@ -339,8 +348,67 @@ fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, st
         spread += s.spread_gain;
         from_bubble = hit.bubble;
         w = split.reflected;
+        last = capped_reflectance(s);
+    }
+    if CHORD_REST {
+        return radiance + chord_rest(origin, dir, spread, from_bubble, last, w);
     }
     return radiance + weight_of(w, env_lookup(dir, spread));
+}
+
+// Twin of `trace::CHORD_EXITS`.
+const CHORD_EXITS: u32 = 16u;
+
+struct ChordMean {
+    dir: vec3<f32>,
+    spread: f32,
+}
+
+// Twin of `chord_mean` (Eq. M5).
+fn chord_mean(dir: vec3<f32>, across: vec3<f32>, cos_alpha: f32, sin_alpha: f32, rho: f32, spread: f32) -> ChordMean {
+    let den = vec2<f32>(1.0 - rho * cos_alpha, -rho * sin_alpha);
+    let scale = (1.0 - rho) / dot(den, den);
+    let mean = dir * (den.x * scale) + across * (-den.y * scale);
+    let len = length(mean);
+    let deviation = sqrt(max(2.0 * (1.0 - len), 0.0));
+    return ChordMean(select(dir, mean / len, len > 0.0), spread + deviation);
+}
+
+// Twin of `Tracer::chord_rest` (Eq. M5).
+fn chord_rest(origin: vec3<f32>, dir: vec3<f32>, start_spread: f32, b: u32, r: FilmReflectance, weight: Weight) -> vec3<f32> {
+    let bubble = bubbles[b];
+    let offset = self_offset(b);
+    let t = shell_crossing(bubble, origin, dir, offset);
+    if t <= offset {
+        return weight_of(weight, env_lookup(dir, start_spread));
+    }
+    let normal = (origin + dir * t - bubble.center) / bubble.radius;
+    let next = dir - normal * (2.0 * dot(dir, normal));
+    let cos_alpha = dot(dir, next);
+    let side = next - dir * cos_alpha;
+    let sin_alpha = length(side);
+    let across = select(vec3<f32>(0.0), side / sin_alpha, sin_alpha > 0.0);
+    let widening = 1.0 + 2.0 * t / bubble.radius;
+    var exit = dir;
+    var turn = vec2<f32>(1.0, 0.0);
+    var spread = start_spread;
+    var w = weight;
+    var radiance = vec3<f32>(0.0);
+    for (var k = 0u; k < CHORD_EXITS; k++) {
+        if max(max_element3(abs(w.s)), max_element3(abs(w.p))) < REFLECTED_CUT {
+            return radiance + weight_of(w, env_lookup(exit, spread));
+        }
+        let passed = Weight(w.s * (vec3<f32>(1.0) - r.s), w.p * (vec3<f32>(1.0) - r.p), w.s_axis);
+        radiance += weight_of(passed, env_lookup(exit, spread));
+        w = Weight(w.s * r.s, w.p * r.p, w.s_axis);
+        turn = vec2<f32>(turn.x * cos_alpha - turn.y * sin_alpha, turn.x * sin_alpha + turn.y * cos_alpha);
+        exit = dir * turn.x + across * turn.y;
+        spread *= widening;
+    }
+    let across_k = across * turn.x - dir * turn.y;
+    let mean_s = chord_mean(exit, across_k, cos_alpha, sin_alpha, (r.s.x + r.s.y + r.s.z) / 3.0, spread);
+    let mean_p = chord_mean(exit, across_k, cos_alpha, sin_alpha, (r.p.x + r.p.y + r.p.z) / 3.0, spread);
+    return radiance + 0.5 * (w.s * env_lookup(mean_s.dir, mean_s.spread) + w.p * env_lookup(mean_p.dir, mean_p.spread));
 }
 
 struct Primary {

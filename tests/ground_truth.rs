@@ -236,16 +236,17 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
 /// order): interior p99, rim p99 and |luminance bias|. The aims (interior 1.0, rim 2.0, bias
 /// 0.5%) where they are met; where not, the measured value with a margin for the twins' rounding
 /// (they differ by p99 <= 0.07), so that a change that makes it worse fails: the two-tone sky's
-/// interior (measured 1.011) and rim (2.474) and the overlapping bubbles' interior (2.616). The
-/// film is the exact film's to 0.04 there and s and p are apart; more bounces leave the
-/// interiors within 0.05 and lower the two-tone rim (1.767 at 16, the test below). Of the overlapping bubbles' interior
+/// interior (measured 1.014) and the overlapping bubbles' interior (2.615). The film is the
+/// exact film's to 0.04 there, s and p are apart, and more bounces leave both within 0.05 (the
+/// rest of each chord series, Eq. M5, follows the rim's bounces: without it the two-tone rim was
+/// at 2.474, `where_the_lut_path_error_comes_from`). Of the overlapping bubbles' interior
 /// (2.648 with the exact film), two shortcuts of the transport account for most, measured by
 /// undoing each in a diagnostic build: the truth with w_U and w_V dropped at every turn of frame,
 /// as Eq. M2 drops them, gives 1.898 (the worst pixels, through one bubble at cos 0.47 and the
 /// other at cos 0.93, go from 3.77 to under 1.6); the real-time path with the crossings of
 /// `trace_on` reflecting into followed rays rather than the environment gives 1.487; both, 0.969.
 const LUT_PATH_ERROR: [(f64, f64, f64); 5] =
-    [(1.05, 2.5, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (2.65, 2.0, 0.005)];
+    [(1.05, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (2.65, 2.0, 0.005)];
 
 #[test]
 fn the_lut_path_against_the_truth() {
@@ -280,6 +281,7 @@ fn where_the_lut_path_error_comes_from() {
     // Each of the real-time path's shortcuts turned back on alone, with the exact film (the CPU
     // twin of the GPU's --film spectral) and with the LUT, against the ground truth.
     eprintln!("| scene | against the truth | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
+    let mut averaged_against_default = Vec::new();
     for (scene, (truth, classes)) in image_scenes().iter().zip(truths()) {
         let mut errors = Vec::new();
         for (what, film, transport) in [
@@ -294,6 +296,16 @@ fn where_the_lut_path_error_comes_from() {
                 Transport { polarised: false, ..Transport::DEFAULT },
             ),
             (
+                "one bounce, the rest whole",
+                FilmMethod::Spectral(None),
+                Transport { reflected_bounces: 1, chord_rest: false, ..Transport::DEFAULT },
+            ),
+            (
+                "the rest whole",
+                FilmMethod::Spectral(None),
+                Transport { chord_rest: false, ..Transport::DEFAULT },
+            ),
+            (
                 "one bounce",
                 FilmMethod::Spectral(None),
                 Transport { reflected_bounces: 1, ..Transport::DEFAULT },
@@ -306,25 +318,48 @@ fn where_the_lut_path_error_comes_from() {
             eprintln!("{}", row(&format!("{} | {what}", scene.name), &e));
             errors.push(e);
         }
-        let [simple, averaged, one_bounce, exact, lut] = errors[..] else { unreachable!() };
+        let [simple, averaged, one_bounce_whole, rest_whole, one_bounce, exact, lut] = errors[..] else {
+            unreachable!()
+        };
         // The film's share is the LUT's: the exact film's transport error is the LUT path's.
         assert!((exact.interior.p99 - lut.interior.p99).abs() < 0.1, "{}: {exact:?} {lut:?}", scene.name);
-        // Each shortcut alone costs accuracy somewhere, and the default transport is closer to the
-        // truth than the first model everywhere.
-        for (what, e) in [("averaged", averaged), ("one bounce", one_bounce), ("first model", simple)] {
+        // The default transport is closer to the truth than the first model, and than one bounce
+        // with the rest left whole, in every scene; averaging s and p is compared over the scenes.
+        let worst = |e: &ImageError| e.interior.p99.max(e.rim.p99);
+        for (what, e) in [("one bounce, rest whole", one_bounce_whole), ("first model", simple)] {
+            assert!(worst(&e) > worst(&exact), "{}: {what} {e:?} against {exact:?}", scene.name);
+        }
+        averaged_against_default.push((worst(&averaged), worst(&exact)));
+        // The rest of a chord series (Eq. M5) acts at the rim, where R is large after the last
+        // bounce. In one bubble of uniform film it is the series itself: one bounce and the rest is
+        // the default's image to the f32 rounding of the two walks (measured p99 within 0.01). Where
+        // a second bubble's films reflect or pass the exits, the bounces still see them and the
+        // exits do not.
+        assert!(rest_whole.rim.p99 >= exact.rim.p99, "{}: {rest_whole:?} against {exact:?}", scene.name);
+        if scene.scene.bubbles.len() == 1 {
+            assert!(rest_whole.rim.p99 > exact.rim.p99, "{}: {rest_whole:?} against {exact:?}", scene.name);
+            let near = |a: f64, b: f64| (a - b).abs() <= 0.02;
             assert!(
-                e.interior.p99.max(e.rim.p99) > exact.interior.p99.max(exact.rim.p99),
-                "{}: {what} {e:?} against {exact:?}",
+                near(one_bounce.interior.p99, exact.interior.p99) && near(one_bounce.rim.p99, exact.rim.p99),
+                "{}: {one_bounce:?} against {exact:?}",
                 scene.name
             );
         }
     }
+    // Averaging s and p costs accuracy in the worst scene (the two-tone sky, p99 4.3 against 1.0)
+    // and in every other but one: under the 800 nm film's coloured lobes it measured lower than
+    // the default (p99 0.74 against 0.87), an error of the default's that averaging happens to
+    // offset there, not a gain of averaging elsewhere.
+    let worse = averaged_against_default.iter().filter(|(a, d)| a > d).count();
+    let max = |f: fn(&(f64, f64)) -> f64| averaged_against_default.iter().map(f).fold(0.0, f64::max);
+    assert!(max(|e| e.0) > max(|e| e.1) && worse >= 4, "{averaged_against_default:?}");
 }
 
 #[test]
 fn the_most_reflected_bounces_are_no_worse_than_the_default() {
-    // More bounces send less of the light whole along one direction, so following the most a run
-    // may ask for brings each scene as close to the truth as the default does, or closer. Near
+    // More bounces follow more of each chord series at its own films before the rest (Eq. M5)
+    // takes the last one's, so following the most a run may ask for brings each scene as close to
+    // the truth as the default does, or closer. Near
     // grazing incidence a film's RGB reflectance can exceed 1 in one channel (the colour of a
     // spectrum just under 1, outside the gamut); passed on as it is, a chord series R^k inside a
     // bubble grew with k instead of dying out, and the overlapping bubbles' rim p99 went from 2.0

@@ -319,8 +319,13 @@ impl Antiderivatives {
     }
 }
 
-/// The closed form of `hat_mean`, exact at any width: the harmonic series where |q| < 1/2, the
-/// dilogarithm's second differences elsewhere.
+/// Widest hat, in phase, that the closed form sums as its harmonic series: over a narrower one the
+/// dilogarithm's second differences would cancel, over a wider one they lose little and cost a
+/// few dilogarithms where the series takes dozens of terms (coarse spectral grids, thick films).
+pub const SERIES_MAX_WIDTH: f64 = 1.0;
+
+/// The closed form of `hat_mean`, exact at any width: the harmonic series where |q| < 1/2 and the
+/// hat is narrower than SERIES_MAX_WIDTH, the dilogarithm's second differences elsewhere.
 fn hat_mean_closed(q: Complex64, bin: &PhaseBin, memo: &mut Antiderivatives) -> Complex64 {
     let (a, b) = (bin.phase_nm * bin.hat.below, bin.phase_nm * bin.hat.above);
     if a + b == 0.0 {
@@ -330,7 +335,7 @@ fn hat_mean_closed(q: Complex64, bin: &PhaseBin, memo: &mut Antiderivatives) -> 
         // The hat's own transform at unit frequency: (2 / (A + B)) (A psi(-A) + B psi(B)).
         return bin.z * hat_transform(a, b, 1.0)[0];
     }
-    if q.norm_sqr() < 0.25 {
+    if q.norm_sqr() < 0.25 && a + b < SERIES_MAX_WIDTH {
         // sum_k q^(k-1) z^k phi(k), phi the hat's transform at frequency k: no differences to
         // lose digits to, and |q|^k falls below 1e-17 within 57 terms.
         let (mut term, step) = (bin.z, q * bin.z);

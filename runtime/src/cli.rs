@@ -119,6 +119,11 @@ struct Args {
     #[arg(long, value_name = "N", default_value_t = Transport::DEFAULT.reflected_bounces,
         value_parser = clap::value_parser!(u32).range(1..=MAX_REFLECTED_BOUNCES as i64))]
     reflected_bounces: u32,
+    /// Real-time path: after the last of those bounces, send what is left inside a bubble out
+    /// whole in its last direction, instead of around the mean exit of the rest of its internal
+    /// bounces (the first real-time model; runtime/MODEL.md Eq. M5).
+    #[arg(long)]
+    no_chord_rest: bool,
     /// Benchmark: render the frames (--frames, default 100) without writing images, then print
     /// start-up times and one line of key=value results (median and p95 ms per frame, resident
     /// memory after the first tenth of the frames and at the end, ...).
@@ -161,7 +166,11 @@ pub fn run() -> Result<()> {
         lut_cache: lut_cache_dir(),
         primaries: args.primaries,
         env_primaries: args.env_primaries,
-        transport: Transport { polarised: !args.unpolarised, reflected_bounces: args.reflected_bounces },
+        transport: Transport {
+            polarised: !args.unpolarised,
+            reflected_bounces: args.reflected_bounces,
+            chord_rest: !args.no_chord_rest,
+        },
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };
     let started = Instant::now();

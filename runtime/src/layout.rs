@@ -204,6 +204,23 @@ mod tests {
         assert_eq!(literal("REFLECTED_CUT"), Literal::F32(REFLECTED_CUT));
         assert_eq!(literal("POLARISED"), Literal::Bool(Transport::DEFAULT.polarised));
         assert_eq!(literal("REFLECTED_BOUNCES"), Literal::U32(Transport::DEFAULT.reflected_bounces));
+        assert_eq!(literal("CHORD_REST"), Literal::Bool(Transport::DEFAULT.chord_rest));
+        assert_eq!(literal("CHORD_EXITS"), Literal::U32(crate::trace::CHORD_EXITS));
+    }
+
+    #[test]
+    fn shader_film_constants_match_the_f64_core() {
+        use naga::Literal;
+        let module = naga::front::wgsl::parse_str(crate::gpu::SHADER_SOURCE).expect("the shader parses");
+        let literal = |name| shader_literal(&module, name);
+        assert_eq!(
+            literal("FILM_TAYLOR_TOLERANCE"),
+            Literal::F32(thinfilm_bake::airy::TAYLOR_TOLERANCE as f32)
+        );
+        assert_eq!(
+            literal("FILM_SERIES_MAX_WIDTH"),
+            Literal::F32(thinfilm_bake::airy::SERIES_MAX_WIDTH as f32)
+        );
     }
 
     #[test]

@@ -47,13 +47,16 @@ pub struct Transport {
     /// How many times a reflected ray is reflected again at the first film it meets before what
     /// is left leaves whole in its direction (Eq. M4); 1 reflects the environment only.
     pub reflected_bounces: u32,
+    /// What is left inside a bubble after the last bounce leaves along the rest of its chord
+    /// series (Eq. M5); false: whole, in its last direction.
+    pub chord_rest: bool,
 }
 
 impl Transport {
     /// The one-bounce, unpolarised transport of the first real-time path.
-    pub const SIMPLE: Transport = Transport { polarised: false, reflected_bounces: 1 };
+    pub const SIMPLE: Transport = Transport { polarised: false, reflected_bounces: 1, chord_rest: false };
     /// What the renderer draws with unless told otherwise.
-    pub const DEFAULT: Transport = Transport { polarised: true, reflected_bounces: 6 };
+    pub const DEFAULT: Transport = Transport { polarised: true, reflected_bounces: 6, chord_rest: true };
 }
 
 /// Everything the tracer reads, for one frame.
@@ -91,9 +94,38 @@ impl Shaded {
     /// series R^k inside a bubble dies out instead of growing (Eq. M2). Twin of `split_weight`.
     fn split(&self, w: Weight) -> (Weight, Weight) {
         let w = w.turned(self.s_axis);
-        let r = Polarised { s: self.reflectance.s.min(Vec3::ONE), p: self.reflectance.p.min(Vec3::ONE) };
+        let r = self.capped();
         (w.times(r), w.times(Polarised { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p }))
     }
+
+    /// The reflectance as `split` applies it, each channel at most 1; twin of `capped_reflectance`.
+    fn capped(&self) -> Polarised<Vec3> {
+        Polarised { s: self.reflectance.s.min(Vec3::ONE), p: self.reflectance.p.min(Vec3::ONE) }
+    }
+}
+
+/// Exits of a chord series that `Tracer::chord_rest` follows one by one, each one environment
+/// lookup, before what is left leaves around their mean (Eq. M5); with the bounces, a chord series
+/// is followed for up to MAX_REFLECTED_BOUNCES + CHORD_EXITS crossings. Twin of `CHORD_EXITS`.
+pub const CHORD_EXITS: u32 = 16;
+
+/// The mean direction of exits d_k = cos(k alpha) `dir` + sin(k alpha) `across`, k = 0, 1, ...,
+/// weighted (1 - rho) rho^k, and the cone they spread over: the standard deviation of their
+/// angle, added to the footprint `spread` (Eq. M5). Twin of `chord_mean`.
+fn chord_mean(
+    dir: Vec3,
+    across: Vec3,
+    (cos_alpha, sin_alpha): (f32, f32),
+    rho: f32,
+    spread: f32,
+) -> (Vec3, f32) {
+    // G = (1 - rho) / (1 - rho e^{i alpha}) = sum_k (1 - rho) rho^k e^{i k alpha}.
+    let (den_re, den_im) = (1.0 - rho * cos_alpha, -rho * sin_alpha);
+    let scale = (1.0 - rho) / (den_re * den_re + den_im * den_im);
+    let mean = dir * (den_re * scale) + across * (-den_im * scale);
+    let length = mean.length();
+    let deviation = (2.0 * (1.0 - length)).max(0.0).sqrt();
+    (if length > 0.0 { mean / length } else { dir }, spread + deviation)
 }
 
 impl Tracer<'_> {
@@ -175,20 +207,77 @@ impl Tracer<'_> {
     fn trace_reflected(&self, origin: Vec3, dir: Vec3, spread: f32, from_bubble: u32, w: Weight) -> Vec3 {
         let (mut origin, mut dir, mut spread, mut from_bubble, mut w) = (origin, dir, spread, from_bubble, w);
         let mut radiance = Vec3::ZERO;
+        let mut last = Polarised { s: Vec3::ZERO, p: Vec3::ZERO };
         for _ in 0..self.transport.reflected_bounces {
             if w.s.abs().max(w.p.abs()).max_element() < REFLECTED_CUT {
-                break;
+                return radiance + w.of(self.env(dir, spread));
             }
             let offset = self_offset(&self.bubbles[from_bubble as usize]);
-            let Some(hit) = self.reflected_crossing(origin, dir, offset, from_bubble) else { break };
+            let Some(hit) = self.reflected_crossing(origin, dir, offset, from_bubble) else {
+                return radiance + w.of(self.env(dir, spread));
+            };
             let s = self.shade(origin, dir, hit, spread * hit.t);
             let (reflected, transmitted) = s.split(w);
             let after = self_offset(&self.bubbles[hit.bubble as usize]);
             radiance += self.trace_on(s.point, dir, spread, after, hit.bubble, transmitted);
             (origin, dir, spread, from_bubble, w) =
                 (s.point, s.reflected, spread + s.spread_gain, hit.bubble, reflected);
+            last = s.capped();
+        }
+        if self.transport.chord_rest {
+            return radiance + self.chord_rest(origin, dir, spread, from_bubble, last, w);
         }
         radiance + w.of(self.env(dir, spread))
+    }
+
+    /// What the camera sees, with weight `w`, of a reflected ray that leaves `origin` on bubble
+    /// `b`'s shell after its last followed bounce, with footprint `spread` and its last crossing's
+    /// reflectance `r` (Eq. M5). Heading out of the bubble, it leaves whole. Heading in, it goes
+    /// on along its chord family, each crossing at the last one's cos theta and, taken as the
+    /// last one's film, passing 1 - R out and reflecting R on: CHORD_EXITS exits in their own
+    /// directions, then what is left around the mean direction of the rest. Twin of `chord_rest`.
+    fn chord_rest(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        spread: f32,
+        b: u32,
+        r: Polarised<Vec3>,
+        w: Weight,
+    ) -> Vec3 {
+        let bubble = &self.bubbles[b as usize];
+        let offset = self_offset(bubble);
+        let t = shell_crossing(bubble, origin, dir, offset);
+        if t <= offset {
+            return w.of(self.env(dir, spread));
+        }
+        let normal = (origin + dir * t - Vec3::from_array(bubble.center)) / bubble.radius;
+        let next = dir - normal * (2.0 * dir.dot(normal));
+        let (cos_alpha, side) = (dir.dot(next), next - dir * dir.dot(next));
+        let sin_alpha = side.length();
+        let across = if sin_alpha > 0.0 { side / sin_alpha } else { Vec3::ZERO };
+        // The footprint widens at each crossing as a bounce's does (section 5), by the chord's t.
+        let widening = 1.0 + 2.0 * t / bubble.radius;
+        let (mut exit, mut turn, mut spread, mut w) = (dir, (1.0f32, 0.0f32), spread, w);
+        let mut radiance = Vec3::ZERO;
+        for _ in 0..CHORD_EXITS {
+            if w.s.abs().max(w.p.abs()).max_element() < REFLECTED_CUT {
+                return radiance + w.of(self.env(exit, spread));
+            }
+            let passed = w.times(Polarised { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p });
+            radiance += passed.of(self.env(exit, spread));
+            w = w.times(r);
+            turn = (turn.0 * cos_alpha - turn.1 * sin_alpha, turn.0 * sin_alpha + turn.1 * cos_alpha);
+            exit = dir * turn.0 + across * turn.1;
+            spread *= widening;
+        }
+        let across_k = across * turn.0 - dir * turn.1;
+        let leave = |rho: Vec3| {
+            let (mean, cone) =
+                chord_mean(exit, across_k, (cos_alpha, sin_alpha), rho.element_sum() / 3.0, spread);
+            self.env(mean, cone)
+        };
+        radiance + 0.5 * (w.s * leave(r.s) + w.p * leave(r.p))
     }
 
     /// Beauty radiance, and the first crossing's thickness and reflectance; twin of `trace_primary`.
@@ -237,5 +326,30 @@ impl Tracer<'_> {
             };
         }
         sum / self.samples as f32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_chord_mean_is_the_mean_of_the_exits_summed_one_by_one() {
+        for (alpha, rho) in
+            [(0.02f64, 0.99f64), (0.1, 0.9), (1.0, 0.5), (3.0, 0.2), (std::f64::consts::PI, 0.3)]
+        {
+            // The exits d_k = cos(k alpha) x + sin(k alpha) y, summed until their weight is gone.
+            let (mut mean, mut k) = (glam::DVec3::ZERO, 0);
+            while rho.powi(k) > 1e-15 {
+                let (sin, cos) = (k as f64 * alpha).sin_cos();
+                mean += (1.0 - rho) * rho.powi(k) * glam::DVec3::new(cos, sin, 0.0);
+                k += 1;
+            }
+            let (dir, cone) =
+                chord_mean(Vec3::X, Vec3::Y, (alpha.cos() as f32, alpha.sin() as f32), rho as f32, 0.01);
+            assert!(dir.as_dvec3().angle_between(mean.normalize()) < 1e-3, "alpha {alpha} rho {rho}: {dir}");
+            let deviation = (2.0 * (1.0 - mean.length())).sqrt();
+            assert!((cone as f64 - 0.01 - deviation).abs() < 1e-3, "alpha {alpha} rho {rho}: {cone}");
+        }
     }
 }

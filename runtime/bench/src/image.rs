@@ -65,11 +65,13 @@ impl ImageRow {
     }
 }
 
-/// "s and p apart, 3 bounces": how a transport is written in the tables.
+/// "s and p apart, 3 bounces" (", rest whole" where what is left after the last bounce leaves
+/// whole, Eq. M5 off): how a transport is written in the tables.
 pub fn transport_name(t: Transport) -> String {
     let sp = if t.polarised { "s and p apart" } else { "s and p averaged" };
     let plural = if t.reflected_bounces == 1 { "" } else { "s" };
-    format!("{sp}, {} bounce{plural}", t.reflected_bounces)
+    let rest = if t.chord_rest { "" } else { ", rest whole" };
+    format!("{sp}, {} bounce{plural}{rest}", t.reflected_bounces)
 }
 
 /// The built-in LUT (the one of `films` with no file) with each transport option other than the
@@ -86,6 +88,7 @@ pub fn transport_configs(films: &[Config]) -> Vec<Config> {
         Transport { polarised: false, ..default },
         Transport { reflected_bounces: 1, ..default },
         Transport { reflected_bounces: 3, ..default },
+        Transport { chord_rest: false, ..default },
         Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
     ]
     .into_iter()
@@ -187,14 +190,24 @@ mod tests {
             transports,
             [
                 Transport::SIMPLE,
-                Transport { polarised: false, reflected_bounces: Transport::DEFAULT.reflected_bounces },
-                Transport { polarised: true, reflected_bounces: 1 },
-                Transport { polarised: true, reflected_bounces: 3 },
-                Transport { polarised: true, reflected_bounces: MAX_REFLECTED_BOUNCES },
+                Transport {
+                    polarised: false,
+                    reflected_bounces: Transport::DEFAULT.reflected_bounces,
+                    chord_rest: true
+                },
+                Transport { polarised: true, reflected_bounces: 1, chord_rest: true },
+                Transport { polarised: true, reflected_bounces: 3, chord_rest: true },
+                Transport {
+                    polarised: true,
+                    reflected_bounces: Transport::DEFAULT.reflected_bounces,
+                    chord_rest: false
+                },
+                Transport { polarised: true, reflected_bounces: MAX_REFLECTED_BOUNCES, chord_rest: true },
             ]
         );
         assert!(!transports.contains(&Transport::DEFAULT), "the default is a film method's row");
         assert!(options.iter().all(|c| c.film == FilmMethod::Lut && c.lut.is_none()));
-        assert_eq!(options[0].name, "lut, s and p averaged, 1 bounce");
+        assert_eq!(options[0].name, "lut, s and p averaged, 1 bounce, rest whole");
+        assert_eq!(options[4].name, "lut, s and p apart, 6 bounces, rest whole");
     }
 }
