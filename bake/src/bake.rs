@@ -103,10 +103,9 @@ pub fn transform_row(
             let d_nm = spec.thickness_at(i);
             // d = 0 is the bare interface (Eq. 9), which has no harmonics; a texel whose series is
             // too long for the table is summed on its own.
-            match (transform.film_rgb(&harmonics.s, d_nm), transform.film_rgb(&harmonics.p, d_nm)) {
-                (Some(s), Some(p)) => Polarised { s, p },
-                _ => sum.film_rgb_polarised_at(&film, d_nm),
-            }
+            transform
+                .film_rgb_polarised(harmonics, d_nm)
+                .unwrap_or_else(|| sum.film_rgb_polarised_at(&film, d_nm))
         })
         .collect()
 }

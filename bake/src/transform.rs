@@ -178,11 +178,10 @@ impl SpectralTransform {
     /// The direct sum's colour within its own bound (Eq. 20 where the film's harmonics allow,
     /// the direct sum itself elsewhere), for a transform built from `sum`'s spectrum.
     pub fn film_rgb_or_sum(&self, sum: &DirectSum, film: &FilmAtAngle, d_nm: f64) -> Polarised<DVec3> {
-        let of = |light: Polarised| Harmonics::of_light(film, light).and_then(|h| self.film_rgb(&h, d_nm));
-        match (of(ONLY_S), of(ONLY_P)) {
-            (Some(s), Some(p)) => Polarised { s, p },
-            _ => sum.film_rgb_polarised_at(film, d_nm),
-        }
+        let harmonics = Harmonics::of_light(film, ONLY_S).zip(Harmonics::of_light(film, ONLY_P));
+        harmonics
+            .and_then(|(s, p)| self.film_rgb_polarised(&Polarised { s, p }, d_nm))
+            .unwrap_or_else(|| sum.film_rgb_polarised_at(film, d_nm))
     }
 
     /// Largest u the table reaches.
@@ -194,33 +193,63 @@ impl SpectralTransform {
     /// A0 F_c(0) + Re[sum_m C_m F_c(m u_1)], u_1 = phase_per_nm d. None where the harmonics read
     /// beyond the table.
     pub fn film_rgb(&self, harmonics: &Harmonics, d_nm: f64) -> Option<DVec3> {
+        self.film_rgbs([harmonics], d_nm).map(|[rgb]| rgb)
+    }
+
+    /// `film_rgb` of s and of p light.
+    pub fn film_rgb_polarised(
+        &self,
+        harmonics: &Polarised<Harmonics>,
+        d_nm: f64,
+    ) -> Option<Polarised<DVec3>> {
+        self.film_rgbs([&harmonics.s, &harmonics.p], d_nm).map(|[s, p]| Polarised { s, p })
+    }
+
+    /// `film_rgb` of several lights of one film (the same phase_per_nm): each harmonic's table
+    /// read, the costly part, serves them all; each light's sum is the same as on its own.
+    fn film_rgbs<const N: usize>(&self, harmonics: [&Harmonics; N], d_nm: f64) -> Option<[DVec3; N]> {
         if d_nm.is_nan() || d_nm <= 0.0 {
             return None;
         }
-        let u_1 = harmonics.phase_per_nm * d_nm;
-        let count = harmonics.count_at(u_1, self.envelope.as_deref())?;
-        if count as f64 * u_1 > self.u_max() {
+        let u_1 = harmonics[0].phase_per_nm * d_nm;
+        let mut counts = [0; N];
+        for (count, h) in counts.iter_mut().zip(harmonics) {
+            debug_assert_eq!(h.phase_per_nm, harmonics[0].phase_per_nm, "lights of one film");
+            *count = h.count_at(u_1, self.envelope.as_deref())?;
+        }
+        let most = counts.into_iter().max().unwrap_or(0);
+        if most as f64 * u_1 > self.u_max() {
             return None;
         }
         // e^{i m u_1 kappa_0}, the factor taken out of G, advances by one multiplication per m.
         let shift_1 = Complex64::from_polar(1.0, u_1 * self.kappa_0);
         let mut shift = shift_1;
-        let mut rgb = [0.0; 3];
-        for (m, &c_m) in harmonics.c[..count].iter().enumerate() {
+        let mut rgb = [[0.0; 3]; N];
+        for m in 0..most {
             let x = (m + 1) as f64 * u_1 / self.du;
             let j = x as usize;
-            let k = c_m * shift;
             let h = hermite_quintic(x - j as f64);
             let (g_a, g_b) = (&self.table[j], &self.table[j + 1]);
-            for (out, (a, b)) in rgb.iter_mut().zip(g_a.iter().zip(g_b)) {
-                // G_c at x, then Re[k G_c].
-                let g = a[0] * h[0] + a[1] * h[1] + a[2] * h[2] + b[0] * h[3] + b[1] * h[4] + b[2] * h[5];
-                *out += k.re * g.re - k.im * g.im;
+            // G_c at x per channel, then Re[k G_c] for each light that still reads it.
+            let g: [Complex64; 3] = std::array::from_fn(|c| {
+                let (a, b) = (&g_a[c], &g_b[c]);
+                a[0] * h[0] + a[1] * h[1] + a[2] * h[2] + b[0] * h[3] + b[1] * h[4] + b[2] * h[5]
+            });
+            for ((out, light), &count) in rgb.iter_mut().zip(harmonics).zip(&counts) {
+                if m < count {
+                    let k = light.c[m] * shift;
+                    for (o, g) in out.iter_mut().zip(&g) {
+                        *o += k.re * g.re - k.im * g.im;
+                    }
+                }
             }
             shift *= shift_1;
         }
-        let rgb = DVec3::from_array(rgb);
-        Some(self.white * harmonics.incoherent + rgb)
+        let mut out = [DVec3::ZERO; N];
+        for ((o, rgb), h) in out.iter_mut().zip(rgb).zip(harmonics) {
+            *o = self.white * h.incoherent + DVec3::from_array(rgb);
+        }
+        Some(out)
     }
 }
 
