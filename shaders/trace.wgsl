@@ -323,7 +323,7 @@ fn max_element3(v: vec3<f32>) -> f32 {
     return max(max(v.x, v.y), v.z);
 }
 
-// Twin of `Tracer::trace_reflected` (Eq. M4).
+// Twin of `Tracer::trace_reflected` (Eq. M4, M5).
 fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, start_bubble: u32, weight: Weight) -> vec3<f32> {
     var origin = start;
     var dir = start_dir;

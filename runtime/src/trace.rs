@@ -45,7 +45,7 @@ pub struct Transport {
     /// s and p carried apart along each ray (Eq. M1-M3); false averages them at every crossing.
     pub polarised: bool,
     /// How many times a reflected ray is reflected again at the first film it meets before what
-    /// is left leaves whole in its direction (Eq. M4); 1 reflects the environment only.
+    /// is left goes on as `chord_rest` says (Eq. M4).
     pub reflected_bounces: u32,
     /// What is left inside a bubble after the last bounce leaves along the rest of its chord
     /// series (Eq. M5); false: whole, in its last direction.
@@ -202,8 +202,10 @@ impl Tracer<'_> {
 
     /// What the camera sees, with weight `w`, along a reflected ray (Eq. M4): at the first film
     /// it meets, the light it passes goes on (`trace_on`) and the light it reflects is followed
-    /// again, `reflected_bounces` times; what is left then leaves whole in its direction. Inside
-    /// one bubble this is the chord series of its internal bounces. Twin of `trace_reflected`.
+    /// again, `reflected_bounces` times; what is left then goes on along the rest of its chord
+    /// series (`chord_rest`, Eq. M5) or, with that off, below the cut or once it has left every
+    /// bubble, leaves whole in its direction. Inside one bubble this is the chord series of its
+    /// internal bounces. Twin of `trace_reflected`.
     fn trace_reflected(&self, origin: Vec3, dir: Vec3, spread: f32, from_bubble: u32, w: Weight) -> Vec3 {
         let (mut origin, mut dir, mut spread, mut from_bubble, mut w) = (origin, dir, spread, from_bubble, w);
         let mut radiance = Vec3::ZERO;
