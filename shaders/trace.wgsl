@@ -331,7 +331,10 @@ fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, st
     var from_bubble = start_bubble;
     var w = weight;
     var radiance = vec3<f32>(0.0);
-    var last = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
+    // The rest (Eq. M5) takes the mean reflectance of the crossings followed in the bubble it
+    // ends in.
+    var sum = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
+    var bounces = 0.0;
     for (var k = 0u; k < REFLECTED_BOUNCES; k++) {
         if max(max_element3(abs(w.s)), max_element3(abs(w.p))) < REFLECTED_CUT {
             return radiance + weight_of(w, env_lookup(dir, spread));
@@ -343,15 +346,22 @@ fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, st
         let s = shade_crossing(origin, dir, hit, spread * hit.t);
         let split = split_weight(s, w);
         radiance += trace_on(s.point, dir, spread, self_offset(hit.bubble), hit.bubble, split.transmitted);
+        if hit.bubble != from_bubble {
+            sum = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
+            bounces = 0.0;
+        }
         origin = s.point;
         dir = s.reflected;
         spread += s.spread_gain;
         from_bubble = hit.bubble;
         w = split.reflected;
-        last = capped_reflectance(s);
+        let r = capped_reflectance(s);
+        sum = FilmReflectance(sum.s + r.s, sum.p + r.p);
+        bounces += 1.0;
     }
     if CHORD_REST {
-        return radiance + chord_rest(origin, dir, spread, from_bubble, last, w);
+        let mean = FilmReflectance(sum.s / bounces, sum.p / bounces);
+        return radiance + chord_rest(origin, dir, spread, from_bubble, mean, w);
     }
     return radiance + weight_of(w, env_lookup(dir, spread));
 }

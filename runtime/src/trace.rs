@@ -209,7 +209,11 @@ impl Tracer<'_> {
     fn trace_reflected(&self, origin: Vec3, dir: Vec3, spread: f32, from_bubble: u32, w: Weight) -> Vec3 {
         let (mut origin, mut dir, mut spread, mut from_bubble, mut w) = (origin, dir, spread, from_bubble, w);
         let mut radiance = Vec3::ZERO;
-        let mut last = Polarised { s: Vec3::ZERO, p: Vec3::ZERO };
+        // The rest takes the mean reflectance of the chord's followed crossings (those in the
+        // bubble it ends in): its film where the film is uniform, and closer to what the later
+        // crossings see where it varies.
+        let mut sum = Polarised { s: Vec3::ZERO, p: Vec3::ZERO };
+        let mut bounces = 0.0;
         for _ in 0..self.transport.reflected_bounces {
             if w.s.abs().max(w.p.abs()).max_element() < REFLECTED_CUT {
                 return radiance + w.of(self.env(dir, spread));
@@ -222,21 +226,26 @@ impl Tracer<'_> {
             let (reflected, transmitted) = s.split(w);
             let after = self_offset(&self.bubbles[hit.bubble as usize]);
             radiance += self.trace_on(s.point, dir, spread, after, hit.bubble, transmitted);
+            if hit.bubble != from_bubble {
+                (sum, bounces) = (Polarised { s: Vec3::ZERO, p: Vec3::ZERO }, 0.0);
+            }
             (origin, dir, spread, from_bubble, w) =
                 (s.point, s.reflected, spread + s.spread_gain, hit.bubble, reflected);
-            last = s.capped();
+            let r = s.capped();
+            (sum, bounces) = (Polarised { s: sum.s + r.s, p: sum.p + r.p }, bounces + 1.0);
         }
         if self.transport.chord_rest {
-            return radiance + self.chord_rest(origin, dir, spread, from_bubble, last, w);
+            let mean = Polarised { s: sum.s / bounces, p: sum.p / bounces };
+            return radiance + self.chord_rest(origin, dir, spread, from_bubble, mean, w);
         }
         radiance + w.of(self.env(dir, spread))
     }
 
     /// What the camera sees, with weight `w`, of a reflected ray that leaves `origin` on bubble
-    /// `b`'s shell after its last followed bounce, with footprint `spread` and its last crossing's
-    /// reflectance `r` (Eq. M5). Heading out of the bubble, it leaves whole. Heading in, it goes
-    /// on along its chord family, each crossing at the last one's cos theta and, taken as the
-    /// last one's film, passing 1 - R out and reflecting R on: CHORD_EXITS exits in their own
+    /// `b`'s shell after its last followed bounce, with footprint `spread`, `r` the mean
+    /// reflectance of the crossings followed in `b` (Eq. M5). Heading out of the bubble, it leaves
+    /// whole. Heading in, it goes on along its chord family, each crossing at the last one's
+    /// cos theta passing 1 - r out and reflecting r on: CHORD_EXITS exits in their own
     /// directions, then what is left around the mean direction of the rest. Twin of `chord_rest`.
     fn chord_rest(
         &self,
