@@ -485,18 +485,24 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
     // Over a film that varies (150 to 900 nm, five octaves of noise), they take the mean
     // reflectance of the bounces followed: taken as the last bounce's instead, they put a rim
     // pixel of the two-tone sky at 7.2 and of the lobes at 2.5, worse than leaving the rest whole
-    // (5.2, 2.3). Measured: 5.06 and 1.68 with the mean; the interiors do not change.
+    // (5.2, 2.3). Measured: 5.06 and 1.68 with the mean; the interiors do not change. One bounce
+    // and the rest: 10.0 and 3.3.
     for mut scene in image_scenes().into_iter().take(2) {
         let b = &mut scene.scene.bubbles[0];
         (b.thickness_min_nm, b.thickness_max_nm, b.noise_scale, b.noise_octaves, b.drainage) =
             (150.0, 900.0, 1.6, 5, 0.35);
         let truth = image_settings(FilmMethod::Spectral(None), Transport::DEFAULT);
         let (truth, classes) = render(&scene, &truth, Path::Truth);
-        let [rest, whole] = [true, false].map(|chord_rest| {
-            let transport = Transport { chord_rest, ..Transport::DEFAULT };
+        let default = Transport::DEFAULT;
+        let [rest, whole, one_bounce] = [
+            ("default", default),
+            ("the rest whole", Transport { chord_rest: false, ..default }),
+            ("one bounce", Transport { reflected_bounces: 1, ..default }),
+        ]
+        .map(|(what, transport)| {
             let (frame, _) = render(&scene, &image_settings(FilmMethod::Lut, transport), Path::RealTimeCpu);
             let e = image_error(&frame, &truth, &classes, 1.0, Primaries::Rec709);
-            eprintln!("{}", row(&format!("{}, varying film | chord rest {chord_rest}", scene.name), &e));
+            eprintln!("{}", row(&format!("{}, varying film | {what}", scene.name), &e));
             e
         });
         assert!(
@@ -505,5 +511,8 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
             scene.name
         );
         assert!((rest.interior.p99 - whole.interior.p99).abs() < 0.01, "{}: {rest:?} {whole:?}", scene.name);
+        // Where the film varies the bounces read it at their own crossings, which the exits
+        // cannot: one bounce and the rest, as good as the default on uniform films, is not here.
+        assert!(one_bounce.rim.p99 > rest.rim.p99, "{}: {one_bounce:?} {rest:?}", scene.name);
     }
 }
