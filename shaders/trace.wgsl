@@ -323,6 +323,11 @@ fn max_element3(v: vec3<f32>) -> f32 {
     return max(max(v.x, v.y), v.z);
 }
 
+// Twin of `Weight::largest`.
+fn weight_largest(w: Weight) -> f32 {
+    return max(max_element3(abs(w.s)), max_element3(abs(w.p)));
+}
+
 // Twin of `Tracer::trace_reflected` (Eq. M4, M5).
 fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, start_bubble: u32, weight: Weight) -> vec3<f32> {
     var origin = start;
@@ -336,7 +341,7 @@ fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, st
     var sum = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
     var bounces = 0.0;
     for (var k = 0u; k < REFLECTED_BOUNCES; k++) {
-        if max(max_element3(abs(w.s)), max_element3(abs(w.p))) < REFLECTED_CUT {
+        if weight_largest(w) < REFLECTED_CUT {
             return radiance + weight_of(w, env_lookup(dir, spread));
         }
         let hit = reflected_crossing(origin, dir, self_offset(from_bubble), from_bubble);
@@ -405,7 +410,7 @@ fn chord_rest(origin: vec3<f32>, dir: vec3<f32>, start_spread: f32, b: u32, r: F
     var w = weight;
     var radiance = vec3<f32>(0.0);
     for (var k = 0u; k < CHORD_EXITS; k++) {
-        if max(max_element3(abs(w.s)), max_element3(abs(w.p))) < REFLECTED_CUT {
+        if weight_largest(w) < REFLECTED_CUT {
             return radiance + weight_of(w, env_lookup(exit, spread));
         }
         let passed = Weight(w.s * (vec3<f32>(1.0) - r.s), w.p * (vec3<f32>(1.0) - r.p), w.s_axis);

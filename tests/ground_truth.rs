@@ -482,11 +482,11 @@ fn the_lut_path_against_the_truth_in_each_primaries() {
 #[test]
 fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
     // The five scenes' films are uniform, where the rest's exits (Eq. M5) are the series itself.
-    // Over a film that varies (150 to 900 nm, five octaves of noise), they take the mean
-    // reflectance of the bounces followed: taken as the last bounce's instead, they put a rim
-    // pixel of the two-tone sky at 7.2 and of the lobes at 2.5, worse than leaving the rest whole
-    // (5.2, 2.3). Measured: 5.06 and 1.68 with the mean; the interiors do not change. One bounce
-    // and the rest: 10.0 and 3.3.
+    // Over a film that varies (150 to 900 nm, five octaves of noise) they take the mean
+    // reflectance of the bounces followed, which must do better at the rim than leaving the rest
+    // whole (measured: rim p99 5.06 against 5.21 under the two-tone sky, 1.68 against 2.31 under
+    // the lobes; the last bounce's reflectance alone did worse than whole). The interiors do not
+    // change. One bounce and the rest: 10.0 and 3.3.
     for mut scene in image_scenes().into_iter().take(2) {
         let b = &mut scene.scene.bubbles[0];
         (b.thickness_min_nm, b.thickness_max_nm, b.noise_scale, b.noise_octaves, b.drainage) =

@@ -189,14 +189,7 @@ impl SpectralTransform {
         (self.table.len() - 2) as f64 * self.du
     }
 
-    /// Linear Rec.709 reflectance factor of a film of thickness `d_nm > 0` (Eq. 20):
-    /// A0 F_c(0) + Re[sum_m C_m F_c(m u_1)], u_1 = phase_per_nm d. None where the harmonics read
-    /// beyond the table.
-    pub fn film_rgb(&self, harmonics: &Harmonics, d_nm: f64) -> Option<DVec3> {
-        self.film_rgbs([harmonics], d_nm).map(|[rgb]| rgb)
-    }
-
-    /// `film_rgb` of s and of p light.
+    /// `film_rgbs` of s and of p light.
     pub fn film_rgb_polarised(
         &self,
         harmonics: &Polarised<Harmonics>,
@@ -205,8 +198,10 @@ impl SpectralTransform {
         self.film_rgbs([&harmonics.s, &harmonics.p], d_nm).map(|[s, p]| Polarised { s, p })
     }
 
-    /// `film_rgb` of several lights of one film (the same phase_per_nm): each harmonic's table
-    /// read, the costly part, serves them all; each light's sum is the same as on its own.
+    /// Linear reflectance factors of a film of thickness `d_nm > 0` (Eq. 20) for several lights
+    /// (the same phase_per_nm): A0 F_c(0) + Re[sum_m C_m F_c(m u_1)], u_1 = phase_per_nm d, each.
+    /// Each harmonic's table read, the costly part, serves them all; each light's sum is the same
+    /// as on its own. None where the harmonics read beyond the table.
     fn film_rgbs<const N: usize>(&self, harmonics: [&Harmonics; N], d_nm: f64) -> Option<[DVec3; N]> {
         if d_nm.is_nan() || d_nm <= 0.0 {
             return None;
@@ -431,7 +426,7 @@ mod tests {
             let d_nm = rng.random_range(0.0..d_max) * rng.random_range(0.0..1.0);
             let film = stack.at(cos_theta_1);
             let Some(h) = Harmonics::new(&film) else { continue };
-            let Some(got) = transform.film_rgb(&h, d_nm) else { continue };
+            let Some([got]) = transform.film_rgbs([&h], d_nm) else { continue };
             used += 1;
             let want = spectrum.film_rgb_at(&film, d_nm);
             let error = ((got - want).abs() / weight_abs).max_element();

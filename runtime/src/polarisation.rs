@@ -39,6 +39,12 @@ impl Weight {
         Weight { s: self.s * f.s, p: self.p * f.p, s_axis: self.s_axis }
     }
 
+    /// The largest magnitude over the channels and polarisations: what the cut (`REFLECTED_CUT`)
+    /// reads. Twin of `weight_largest`.
+    pub fn largest(self) -> f32 {
+        self.s.abs().max(self.p.abs()).max_element()
+    }
+
     /// What the camera sees of unpolarised radiance `l` arriving along the ray (Eq. M3).
     pub fn of(self, l: Vec3) -> Vec3 {
         0.5 * (self.s + self.p) * l

@@ -215,7 +215,7 @@ impl Tracer<'_> {
         let mut sum = Polarised { s: Vec3::ZERO, p: Vec3::ZERO };
         let mut bounces = 0.0;
         for _ in 0..self.transport.reflected_bounces {
-            if w.s.abs().max(w.p.abs()).max_element() < REFLECTED_CUT {
+            if w.largest() < REFLECTED_CUT {
                 return radiance + w.of(self.env(dir, spread));
             }
             let offset = self_offset(&self.bubbles[from_bubble as usize]);
@@ -272,7 +272,7 @@ impl Tracer<'_> {
         let (mut exit, mut turn, mut spread, mut w) = (dir, (1.0f32, 0.0f32), spread, w);
         let mut radiance = Vec3::ZERO;
         for _ in 0..CHORD_EXITS {
-            if w.s.abs().max(w.p.abs()).max_element() < REFLECTED_CUT {
+            if w.largest() < REFLECTED_CUT {
                 return radiance + w.of(self.env(exit, spread));
             }
             let passed = w.times(Polarised { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p });
