@@ -33,6 +33,9 @@ override REFLECTED_BOUNCES: u32 = 6u;
 // Whether what is left inside a bubble after the last bounce leaves along the rest of its chord
 // series (runtime/MODEL.md Eq. M5) rather than whole in its last direction.
 override CHORD_REST: bool = true;
+// Whether the films that light passed at a followed bounce crosses on its way on reflect into
+// followed rays (runtime/MODEL.md Eq. M6) rather than the environment only.
+override ONWARD_REFLECTIONS: bool = false;
 
 struct Params {
     origin: vec3<f32>,
@@ -297,10 +300,38 @@ fn reflected_crossing(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, from_bubble
     return Crossing(t, from_bubble, t > t_min);
 }
 
-// Twin of `Tracer::trace_on`: crossings along the ray reflect the environment only.
-fn trace_on(origin: vec3<f32>, dir: vec3<f32>, spread: f32, t_start: f32, from_bubble: u32, weight: Weight) -> vec3<f32> {
+// Twin of `trace::ONWARD_RAYS`.
+const ONWARD_RAYS: u32 = 8u;
+
+// Twin of `trace::Ray`: a ray that leaves a film.
+struct Ray {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    spread: f32,
+    from_bubble: u32,
+    w: Weight,
+}
+
+// Twin of `Onward` (Eq. M6): `count` rays waiting, `taken` of ONWARD_RAYS taken by this camera ray.
+struct Onward {
+    rays: array<Ray, ONWARD_RAYS>,
+    count: u32,
+    taken: u32,
+}
+
+// Twin of `Shaded::reflection`.
+fn reflection(s: Shaded, bubble: u32, spread: f32, w: Weight) -> Ray {
+    return Ray(s.point, s.reflected, spread + s.spread_gain, bubble, w);
+}
+
+// Twin of `Tracer::trace_on`: crossings along the ray reflect into `onward` or the environment.
+fn trace_on(ray: Ray, t_start: f32, onward: ptr<function, Onward>) -> vec3<f32> {
+    let origin = ray.origin;
+    let dir = ray.dir;
+    let spread = ray.spread;
+    let from_bubble = ray.from_bubble;
     var radiance = vec3<f32>(0.0);
-    var w = weight;
+    var w = ray.w;
     var t_min = t_start;
     for (var i = 0u; i < MAX_CROSSINGS; i++) {
         let hit = reflected_crossing(origin, dir, t_min, from_bubble);
@@ -309,7 +340,14 @@ fn trace_on(origin: vec3<f32>, dir: vec3<f32>, spread: f32, t_start: f32, from_b
         }
         let s = shade_crossing(origin, dir, hit, spread * hit.t);
         let split = split_weight(s, w);
-        radiance += weight_of(split.reflected, env_lookup(s.reflected, spread + s.spread_gain));
+        let reflected = reflection(s, hit.bubble, spread, split.reflected);
+        if ONWARD_REFLECTIONS && (*onward).taken < ONWARD_RAYS && weight_largest(reflected.w) >= REFLECTED_CUT {
+            (*onward).rays[(*onward).count] = reflected;
+            (*onward).count += 1u;
+            (*onward).taken += 1u;
+        } else {
+            radiance += weight_of(reflected.w, env_lookup(reflected.dir, reflected.spread));
+        }
         w = split.transmitted;
         t_min = hit.t;
     }
@@ -329,12 +367,12 @@ fn weight_largest(w: Weight) -> f32 {
 }
 
 // Twin of `Tracer::trace_reflected` (Eq. M4, M5).
-fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, start_bubble: u32, weight: Weight) -> vec3<f32> {
-    var origin = start;
-    var dir = start_dir;
-    var spread = start_spread;
-    var from_bubble = start_bubble;
-    var w = weight;
+fn trace_reflected(ray: Ray, onward: ptr<function, Onward>) -> vec3<f32> {
+    var origin = ray.origin;
+    var dir = ray.dir;
+    var spread = ray.spread;
+    var from_bubble = ray.from_bubble;
+    var w = ray.w;
     var radiance = vec3<f32>(0.0);
     // The rest (Eq. M5) takes the mean reflectance of the crossings followed in the bubble it
     // ends in.
@@ -350,7 +388,7 @@ fn trace_reflected(start: vec3<f32>, start_dir: vec3<f32>, start_spread: f32, st
         }
         let s = shade_crossing(origin, dir, hit, spread * hit.t);
         let split = split_weight(s, w);
-        radiance += trace_on(s.point, dir, spread, self_offset(hit.bubble), hit.bubble, split.transmitted);
+        radiance += trace_on(Ray(s.point, dir, spread, hit.bubble, split.transmitted), self_offset(hit.bubble), onward);
         if hit.bubble != from_bubble {
             sum = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
             bounces = 0.0;
@@ -440,6 +478,7 @@ fn trace_primary(dir: vec3<f32>) -> Primary {
     var w = detector_weight();
     var first = Primary(vec3<f32>(0.0), 0.0, vec3<f32>(0.0));
     var have_first = false;
+    var onward: Onward;
     var t_min = 0.0;
     for (var i = 0u; i < MAX_CROSSINGS; i++) {
         let hit = next_crossing(origin, dir, t_min);
@@ -452,7 +491,17 @@ fn trace_primary(dir: vec3<f32>) -> Primary {
             have_first = true;
         }
         let split = split_weight(s, w);
-        radiance += trace_reflected(s.point, s.reflected, spread + s.spread_gain, hit.bubble, split.reflected);
+        // The reflection, then the rays it left in `onward` (a camera ray takes at most
+        // ONWARD_RAYS, so the loop empties the list).
+        var ray = reflection(s, hit.bubble, spread, split.reflected);
+        for (var k = 0u; k <= ONWARD_RAYS; k++) {
+            radiance += trace_reflected(ray, &onward);
+            if onward.count == 0u {
+                break;
+            }
+            onward.count -= 1u;
+            ray = onward.rays[onward.count];
+        }
         w = split.transmitted;
         t_min = hit.t;
     }

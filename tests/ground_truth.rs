@@ -239,12 +239,10 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
 /// interior (measured 1.014) and the overlapping bubbles' interior (2.615). The film is the
 /// exact film's to 0.04 there, s and p are apart, and more bounces leave both within 0.05 (the
 /// rest of each chord series, Eq. M5, follows the rim's bounces: without it the two-tone rim was
-/// at 2.474, `where_the_lut_path_error_comes_from`). Of the overlapping bubbles' interior
-/// (2.648 with the exact film), two shortcuts of the transport account for most, measured by
-/// undoing each in a diagnostic build: the truth with w_U and w_V dropped at every turn of frame,
-/// as Eq. M2 drops them, gives 1.898 (the worst pixels, through one bubble at cos 0.47 and the
-/// other at cos 0.93, go from 3.77 to under 1.6); the real-time path with the crossings of
-/// `trace_on` reflecting into followed rays rather than the environment gives 1.487; both, 0.969.
+/// at 2.474, `where_the_lut_path_error_comes_from`). The overlapping bubbles' interior comes
+/// down to 1.180 with onward reflections (Eq. M6, off by default for its frame time:
+/// `onward_reflections_bring_overlapping_bubbles_closer_to_the_truth`); what is left there is
+/// most likely the w_U that Eq. M2 drops where the plane of incidence turns between bubbles.
 const LUT_PATH_ERROR: [(f64, f64, f64); 5] =
     [(1.05, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (2.65, 2.0, 0.005)];
 
@@ -514,5 +512,44 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
         // Where the film varies the bounces read it at their own crossings, which the exits
         // cannot: one bounce and the rest, as good as the default on uniform films, is not here.
         assert!(one_bounce.rim.p99 > rest.rim.p99, "{}: {one_bounce:?} {rest:?}", scene.name);
+    }
+}
+
+/// Onward reflections (runtime/MODEL.md Eq. M6), which the default leaves off for its frame time:
+/// over the overlapping bubbles the reflections of the films that the light passed at a bounce
+/// crosses on its way on are followed instead of read from the environment, on both twins. In one
+/// bubble a ray that leaves its film meets no other, so the other scenes do not change at all.
+/// Measured interior / rim p99: 2.615 / 1.957 without, 1.180 / 1.007 with (a build with
+/// ONWARD_RAYS at 4 gave 1.487 / 1.007, at 32 the same as 8). The bound leaves room for the twins'
+/// rounding.
+#[test]
+fn onward_reflections_bring_overlapping_bubbles_closer_to_the_truth() {
+    let onward =
+        image_settings(FilmMethod::Lut, Transport { onward_reflections: true, ..Transport::DEFAULT });
+    let default = image_settings(FilmMethod::Lut, Transport::DEFAULT);
+    eprintln!("| scene | path | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
+    for (scene, (truth, classes)) in image_scenes().iter().zip(truths()) {
+        let (cpu, _) = render(scene, &onward, Path::RealTimeCpu);
+        if scene.scene.bubbles.len() == 1 {
+            let (without, _) = render(scene, &default, Path::RealTimeCpu);
+            assert!(cpu.pixels == without.pixels, "{}: one bubble has no onward reflections", scene.name);
+            continue;
+        }
+        let (gpu, _) = render(scene, &onward, Path::Gpu);
+        let (without, _) = render(scene, &default, Path::RealTimeCpu);
+        let before = image_error(&without, truth, classes, 1.0, Primaries::Rec709);
+        eprintln!("{}", row(&format!("{} | lut, CPU, default", scene.name), &before));
+        for (path, frame) in [("lut, CPU, onward reflections", &cpu), ("lut, GPU, onward reflections", &gpu)]
+        {
+            let e = image_error(frame, truth, classes, 1.0, Primaries::Rec709);
+            eprintln!("{}", row(&format!("{} | {path}", scene.name), &e));
+            assert!(
+                e.interior.p99 <= 1.25 && e.rim.p99 <= 2.0 && e.luminance_bias.abs() <= 0.005,
+                "{path}: {e:?}"
+            );
+            assert!(e.interior.p99 < 0.5 * before.interior.p99, "{path}: {e:?} against {before:?}");
+        }
+        let twins = image_error(&gpu, &cpu, classes, 1.0, Primaries::Rec709);
+        assert!(twins.interior.p99 <= 0.1 && twins.rim.p99 <= 0.1, "{}: {twins:?}", scene.name);
     }
 }

@@ -124,6 +124,12 @@ struct Args {
     /// bounces (the first real-time model; runtime/MODEL.md Eq. M5).
     #[arg(long)]
     no_chord_rest: bool,
+    /// Real-time path: follow the reflections of the films that light crosses on its way on
+    /// from a followed bounce (into another bubble, up to 8 a camera ray), instead of reading
+    /// them from the environment; closer to the truth where bubbles overlap, slower
+    /// (runtime/MODEL.md Eq. M6).
+    #[arg(long)]
+    onward_reflections: bool,
     /// Benchmark: render the frames (--frames, default 100) without writing images, then print
     /// start-up times and one line of key=value results (median and p95 ms per frame, resident
     /// memory after the first tenth of the frames and at the end, ...).
@@ -170,6 +176,7 @@ pub fn run() -> Result<()> {
             polarised: !args.unpolarised,
             reflected_bounces: args.reflected_bounces,
             chord_rest: !args.no_chord_rest,
+            onward_reflections: args.onward_reflections,
         },
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };

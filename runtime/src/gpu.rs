@@ -282,6 +282,7 @@ pub fn shader_constants(prepared: &Prepared) -> Vec<(&'static str, f64)> {
         ("POLARISED", prepared.transport.polarised as u8 as f64),
         ("REFLECTED_BOUNCES", prepared.transport.reflected_bounces as f64),
         ("CHORD_REST", prepared.transport.chord_rest as u8 as f64),
+        ("ONWARD_REFLECTIONS", prepared.transport.onward_reflections as u8 as f64),
         ("LUT_HALF", (prepared.luts[0].spec.precision == Precision::Half) as u8 as f64),
     ]
 }

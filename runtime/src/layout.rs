@@ -206,6 +206,8 @@ mod tests {
         assert_eq!(literal("REFLECTED_BOUNCES"), Literal::U32(Transport::DEFAULT.reflected_bounces));
         assert_eq!(literal("CHORD_REST"), Literal::Bool(Transport::DEFAULT.chord_rest));
         assert_eq!(literal("CHORD_EXITS"), Literal::U32(crate::trace::CHORD_EXITS));
+        assert_eq!(literal("ONWARD_REFLECTIONS"), Literal::Bool(Transport::DEFAULT.onward_reflections));
+        assert_eq!(literal("ONWARD_RAYS"), Literal::U32(crate::trace::ONWARD_RAYS));
     }
 
     #[test]

@@ -39,7 +39,8 @@ pub const MAX_REFLECTED_BOUNCES: u32 = 16;
 pub const REFLECTED_CUT: f32 = 1e-3;
 
 /// The real-time path's shortcuts that can be turned off (runtime/MODEL.md §10); each is a
-/// pipeline constant on the GPU (`POLARISED`, `REFLECTED_BOUNCES`).
+/// pipeline constant on the GPU (`POLARISED`, `REFLECTED_BOUNCES`, `CHORD_REST`,
+/// `ONWARD_REFLECTIONS`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Transport {
     /// s and p carried apart along each ray (Eq. M1-M3); false averages them at every crossing.
@@ -50,13 +51,19 @@ pub struct Transport {
     /// What is left inside a bubble after the last bounce leaves along the rest of its chord
     /// series (Eq. M5); false: whole, in its last direction.
     pub chord_rest: bool,
+    /// The films that the light passed at a followed bounce crosses on its way on reflect into
+    /// followed rays too, up to ONWARD_RAYS of them a camera ray (Eq. M6); false: they reflect
+    /// the environment only.
+    pub onward_reflections: bool,
 }
 
 impl Transport {
     /// The one-bounce, unpolarised transport of the first real-time path.
-    pub const SIMPLE: Transport = Transport { polarised: false, reflected_bounces: 1, chord_rest: false };
+    pub const SIMPLE: Transport =
+        Transport { polarised: false, reflected_bounces: 1, chord_rest: false, onward_reflections: false };
     /// What the renderer draws with unless told otherwise.
-    pub const DEFAULT: Transport = Transport { polarised: true, reflected_bounces: 6, chord_rest: true };
+    pub const DEFAULT: Transport =
+        Transport { polarised: true, reflected_bounces: 6, chord_rest: true, onward_reflections: false };
 }
 
 /// Everything the tracer reads, for one frame.
@@ -98,10 +105,45 @@ impl Shaded {
         (w.times(r), w.times(Polarised { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p }))
     }
 
+    /// The reflected ray of weight `w` that leaves this crossing of `bubble`, met with footprint
+    /// `spread`; twin of `reflection`.
+    fn reflection(&self, bubble: u32, spread: f32, w: Weight) -> Ray {
+        Ray {
+            origin: self.point,
+            dir: self.reflected,
+            spread: spread + self.spread_gain,
+            from_bubble: bubble,
+            w,
+        }
+    }
+
     /// The reflectance as `split` applies it, each channel at most 1; twin of `capped_reflectance`.
     fn capped(&self) -> Polarised<Vec3> {
         Polarised { s: self.reflectance.s.min(Vec3::ONE), p: self.reflectance.p.min(Vec3::ONE) }
     }
+}
+
+/// Most reflections a camera ray follows onward (Eq. M6): past this they reflect the
+/// environment only, as with `Transport::onward_reflections` off. Twin of `ONWARD_RAYS`.
+pub const ONWARD_RAYS: u32 = 8;
+
+/// A ray that leaves a film: where it leaves, its direction and footprint, the bubble it leaves
+/// and its weight. Twin of `Ray`.
+#[derive(Clone, Copy)]
+struct Ray {
+    origin: Vec3,
+    dir: Vec3,
+    spread: f32,
+    from_bubble: u32,
+    w: Weight,
+}
+
+/// The reflections waiting to be followed onward, and how many a camera ray has taken. Twin of
+/// `Onward`.
+#[derive(Default)]
+struct Onward {
+    rays: Vec<Ray>,
+    taken: u32,
 }
 
 /// Exits of a chord series that `Tracer::chord_rest` follows one by one, each one environment
@@ -175,25 +217,26 @@ impl Tracer<'_> {
         (t > t_min).then_some(Crossing { t, bubble: from_bubble })
     }
 
-    /// What the camera sees, with weight `w`, along a ray that goes on through the films it meets
-    /// beyond `t_min`, each of them reflecting the environment only; twin of `trace_on`.
-    fn trace_on(
-        &self,
-        origin: Vec3,
-        dir: Vec3,
-        spread: f32,
-        t_start: f32,
-        from_bubble: u32,
-        w: Weight,
-    ) -> Vec3 {
+    /// What the camera sees along `ray` as it goes on through the films it meets beyond `t_start`,
+    /// each of them reflecting into `onward` (Eq. M6) or the environment; twin of `trace_on`.
+    fn trace_on(&self, ray: Ray, t_start: f32, onward: &mut Onward) -> Vec3 {
+        let Ray { origin, dir, spread, from_bubble, mut w } = ray;
         let mut radiance = Vec3::ZERO;
-        let mut w = w;
         let mut t_min = t_start;
         for _ in 0..MAX_CROSSINGS {
             let Some(hit) = self.reflected_crossing(origin, dir, t_min, from_bubble) else { break };
             let s = self.shade(origin, dir, hit, spread * hit.t);
             let (reflected, transmitted) = s.split(w);
-            radiance += reflected.of(self.env(s.reflected, spread + s.spread_gain));
+            let reflected = s.reflection(hit.bubble, spread, reflected);
+            if self.transport.onward_reflections
+                && onward.taken < ONWARD_RAYS
+                && reflected.w.largest() >= REFLECTED_CUT
+            {
+                onward.rays.push(reflected);
+                onward.taken += 1;
+            } else {
+                radiance += reflected.w.of(self.env(reflected.dir, reflected.spread));
+            }
             w = transmitted;
             t_min = hit.t;
         }
@@ -206,8 +249,8 @@ impl Tracer<'_> {
     /// series (`chord_rest`, Eq. M5) or, with that off, below the cut or once it has left every
     /// bubble, leaves whole in its direction. Inside one bubble this is the chord series of its
     /// internal bounces. Twin of `trace_reflected`.
-    fn trace_reflected(&self, origin: Vec3, dir: Vec3, spread: f32, from_bubble: u32, w: Weight) -> Vec3 {
-        let (mut origin, mut dir, mut spread, mut from_bubble, mut w) = (origin, dir, spread, from_bubble, w);
+    fn trace_reflected(&self, ray: Ray, onward: &mut Onward) -> Vec3 {
+        let Ray { mut origin, mut dir, mut spread, mut from_bubble, mut w } = ray;
         let mut radiance = Vec3::ZERO;
         // The rest takes the mean reflectance of the chord's followed crossings (those in the
         // bubble it ends in): its film where the film is uniform, and closer to what the later
@@ -225,7 +268,8 @@ impl Tracer<'_> {
             let s = self.shade(origin, dir, hit, spread * hit.t);
             let (reflected, transmitted) = s.split(w);
             let after = self_offset(&self.bubbles[hit.bubble as usize]);
-            radiance += self.trace_on(s.point, dir, spread, after, hit.bubble, transmitted);
+            let passed = Ray { origin: s.point, dir, spread, from_bubble: hit.bubble, w: transmitted };
+            radiance += self.trace_on(passed, after, onward);
             if hit.bubble != from_bubble {
                 (sum, bounces) = (Polarised { s: Vec3::ZERO, p: Vec3::ZERO }, 0.0);
             }
@@ -298,14 +342,19 @@ impl Tracer<'_> {
         let mut radiance = Vec3::ZERO;
         let mut w = Weight::DETECTOR;
         let mut first: Option<(f32, Vec3)> = None;
+        let mut onward = Onward::default();
         let mut t_min = 0.0;
         for _ in 0..MAX_CROSSINGS {
             let Some(hit) = self.next_crossing(origin, dir, t_min) else { break };
             let s = self.shade(origin, dir, hit, spread * hit.t);
             first.get_or_insert((s.thickness_nm, 0.5 * (s.reflectance.s + s.reflectance.p)));
             let (reflected, transmitted) = s.split(w);
-            radiance +=
-                self.trace_reflected(s.point, s.reflected, spread + s.spread_gain, hit.bubble, reflected);
+            // The reflection, then the rays it left in `onward`.
+            let mut next = Some(s.reflection(hit.bubble, spread, reflected));
+            while let Some(ray) = next {
+                radiance += self.trace_reflected(ray, &mut onward);
+                next = onward.rays.pop();
+            }
             w = transmitted;
             t_min = hit.t;
         }

@@ -66,17 +66,19 @@ impl ImageRow {
 }
 
 /// "s and p apart, 3 bounces" (", rest whole" where what is left after the last bounce leaves
-/// whole, Eq. M5 off): how a transport is written in the tables.
+/// whole, Eq. M5 off; ", onward reflections" with Eq. M6 on): how a transport is written in the
+/// tables.
 pub fn transport_name(t: Transport) -> String {
     let sp = if t.polarised { "s and p apart" } else { "s and p averaged" };
     let plural = if t.reflected_bounces == 1 { "" } else { "s" };
     let rest = if t.chord_rest { "" } else { ", rest whole" };
-    format!("{sp}, {} bounce{plural}{rest}", t.reflected_bounces)
+    let onward = if t.onward_reflections { ", onward reflections" } else { "" };
+    format!("{sp}, {} bounce{plural}{rest}{onward}", t.reflected_bounces)
 }
 
 /// The built-in LUT (the one of `films` with no file) with each transport option other than the
-/// default, which `films` already has: the first real-time model, each of its two shortcuts
-/// alone, fewer bounces and the most.
+/// default, which `films` already has: the first real-time model, each of its shortcuts alone,
+/// fewer bounces and the most, and the onward reflections (Eq. M6) that the default leaves off.
 pub fn transport_configs(films: &[Config]) -> Vec<Config> {
     let lut = films
         .iter()
@@ -89,6 +91,7 @@ pub fn transport_configs(films: &[Config]) -> Vec<Config> {
         Transport { reflected_bounces: 1, ..default },
         Transport { reflected_bounces: 3, ..default },
         Transport { chord_rest: false, ..default },
+        Transport { onward_reflections: true, ..default },
         Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
     ]
     .into_iter()
@@ -186,28 +189,23 @@ mod tests {
         ];
         let options = transport_configs(&films);
         let transports: Vec<Transport> = options.iter().map(|c| c.transport).collect();
+        let default = Transport::DEFAULT;
         assert_eq!(
             transports,
             [
                 Transport::SIMPLE,
-                Transport {
-                    polarised: false,
-                    reflected_bounces: Transport::DEFAULT.reflected_bounces,
-                    chord_rest: true
-                },
-                Transport { polarised: true, reflected_bounces: 1, chord_rest: true },
-                Transport { polarised: true, reflected_bounces: 3, chord_rest: true },
-                Transport {
-                    polarised: true,
-                    reflected_bounces: Transport::DEFAULT.reflected_bounces,
-                    chord_rest: false
-                },
-                Transport { polarised: true, reflected_bounces: MAX_REFLECTED_BOUNCES, chord_rest: true },
+                Transport { polarised: false, ..default },
+                Transport { reflected_bounces: 1, ..default },
+                Transport { reflected_bounces: 3, ..default },
+                Transport { chord_rest: false, ..default },
+                Transport { onward_reflections: true, ..default },
+                Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
             ]
         );
         assert!(!transports.contains(&Transport::DEFAULT), "the default is a film method's row");
         assert!(options.iter().all(|c| c.film == FilmMethod::Lut && c.lut.is_none()));
         assert_eq!(options[0].name, "lut, s and p averaged, 1 bounce, rest whole");
         assert_eq!(options[4].name, "lut, s and p apart, 6 bounces, rest whole");
+        assert_eq!(options[5].name, "lut, s and p apart, 6 bounces, onward reflections");
     }
 }
