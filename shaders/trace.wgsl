@@ -492,11 +492,12 @@ fn trace_primary(dir: vec3<f32>) -> Primary {
         }
         let split = split_weight(s, w);
         // The reflection, then the rays it left in `onward` (a camera ray takes at most
-        // ONWARD_RAYS, so the loop empties the list).
+        // ONWARD_RAYS, so the loop empties the list). One call, so that the tracer is compiled
+        // once; without the pipeline constant the loop runs once and no code reads the list.
         var ray = reflection(s, hit.bubble, spread, split.reflected);
-        for (var k = 0u; k <= ONWARD_RAYS; k++) {
+        for (var k = 0u; k <= select(0u, ONWARD_RAYS, ONWARD_REFLECTIONS); k++) {
             radiance += trace_reflected(ray, &onward);
-            if onward.count == 0u {
+            if !ONWARD_REFLECTIONS || onward.count == 0u {
                 break;
             }
             onward.count -= 1u;

@@ -349,11 +349,10 @@ impl Tracer<'_> {
             let s = self.shade(origin, dir, hit, spread * hit.t);
             first.get_or_insert((s.thickness_nm, 0.5 * (s.reflectance.s + s.reflectance.p)));
             let (reflected, transmitted) = s.split(w);
-            // The reflection, then the rays it left in `onward`.
-            let mut next = Some(s.reflection(hit.bubble, spread, reflected));
-            while let Some(ray) = next {
+            radiance += self.trace_reflected(s.reflection(hit.bubble, spread, reflected), &mut onward);
+            // Then the rays it left in `onward`.
+            while let Some(ray) = onward.rays.pop() {
                 radiance += self.trace_reflected(ray, &mut onward);
-                next = onward.rays.pop();
             }
             w = transmitted;
             t_min = hit.t;
