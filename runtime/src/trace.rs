@@ -273,8 +273,7 @@ impl Tracer<'_> {
             if hit.bubble != from_bubble {
                 (sum, bounces) = (Polarised { s: Vec3::ZERO, p: Vec3::ZERO }, 0.0);
             }
-            (origin, dir, spread, from_bubble, w) =
-                (s.point, s.reflected, spread + s.spread_gain, hit.bubble, reflected);
+            Ray { origin, dir, spread, from_bubble, w } = s.reflection(hit.bubble, spread, reflected);
             let r = s.capped();
             (sum, bounces) = (Polarised { s: sum.s + r.s, p: sum.p + r.p }, bounces + 1.0);
         }
