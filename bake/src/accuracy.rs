@@ -126,6 +126,7 @@ pub fn measure_with(
     let sum = DirectSum::new(reference);
     let errors: Vec<(f64, f64, Point)> = points
         .par_iter()
+        .with_max_len(64)
         .map(|&p| {
             let film = lut.spec.stack.at(p.cos_theta as f64);
             let want = transform.film_rgb_or_sum(&sum, &film, p.d_nm as f64);

@@ -4,7 +4,7 @@
 use crate::fresnel::{cos_theta_in, fresnel_r};
 use num_complex::Complex64;
 use polylog::Li2;
-use std::f64::consts::PI;
+use std::f64::consts::{PI, TAU};
 
 /// Outer medium | film of thickness d | inner medium, with real (lossless) refractive indices.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -255,23 +255,21 @@ fn low_orders(q: Complex64, z_re: f64, z_im: f64, mu: [f64; 3], q_reach: f64) ->
 
 /// The hat mean of g = z / (1 - q z) over a sample's hat (Eq. 8): by the Taylor form of order 1,
 /// 3 or 5 where its remainder bound (`bounds`, for g scaled as they were built) is within
-/// TAYLOR_TOLERANCE, else in closed form from the second antiderivative of g,
-/// H = -Li2(q z) / q:
-/// (2 / (A + B)) [(H(delta + B) - H(delta)) / B - (H(delta) - H(delta - A)) / A],
-/// A and B the hat's reaches in phase.
+/// TAYLOR_TOLERANCE, else in closed form (`hat_mean_closed`). `ln_q`, if known, is ln(q).
 fn hat_mean(
     q: Complex64,
     q_abs: f64,
+    ln_q: Option<Complex64>,
     bounds: &HatBounds,
     bin: &PhaseBin,
     memo: &mut Antiderivatives,
 ) -> Complex64 {
     let phi = bin.phase_nm;
-    let [m1, m2, m3, m4, e6] = bin.hat.moments;
+    let [m1, m2, m3, m4, _] = bin.hat.moments;
     let (phi2, phi3) = (phi * phi, phi * phi * phi);
     let mu = [phi * m1, phi2 * m2 / 2.0, phi3 * m3 / 6.0];
     let (first, third, m) = low_orders(q, bin.z.re, bin.z.im, mu, q_abs * phi * bin.hat.above);
-    let [b_1, b_3, b_5] = bounds.0;
+    let [b_1, b_3, _] = bounds.0;
     let m_cubed = m * m * m;
     if m > 0.0 && b_1 * (phi2 * m2) <= m_cubed {
         return Complex64::new(first[0], first[1]);
@@ -279,6 +277,26 @@ fn hat_mean(
     if m > 0.0 && b_3 * (phi2 * phi2 * m4) <= m_cubed * m * m {
         return Complex64::new(third[0], third[1]);
     }
+    hat_mean_past_third(q, ln_q, bounds, bin, third, m, memo)
+}
+
+/// `hat_mean` for a sample whose Taylor forms of order 1 and 3 are not enough: the fifth-order
+/// form where its bound allows, the closed form elsewhere. `third` and `m` are the order-3 form
+/// and the distance bound that `low_orders` gave.
+fn hat_mean_past_third(
+    q: Complex64,
+    ln_q: Option<Complex64>,
+    bounds: &HatBounds,
+    bin: &PhaseBin,
+    third: [f64; 2],
+    m: f64,
+    memo: &mut Antiderivatives,
+) -> Complex64 {
+    let phi = bin.phase_nm;
+    let [_, _, _, m4, e6] = bin.hat.moments;
+    let (phi2, phi3) = (phi * phi, phi * phi * phi);
+    let b_5 = bounds.0[2];
+    let m_cubed = m * m * m;
     if m > 0.0 && b_5 * (phi3 * phi3 * e6) <= m_cubed * m_cubed * m {
         // + E[t^4] g'''' / 24 + E[t^5] g''''' / 120, g'''' = z P_4 / (1 - zeta)^5,
         // g''''' = i z P_5 / (1 - zeta)^6; E[t^5] from the hat's reaches.
@@ -295,28 +313,107 @@ fn hat_mean(
         let g_5 = Complex64::i() * y * p_5 * d4 * d;
         return Complex64::new(third[0], third[1]) + g_4 * (phi2 * phi2 * m4 / 24.0) + g_5 * (mu_5 / 120.0);
     }
-    hat_mean_closed(q, bin, memo)
+    hat_mean_closed(q, ln_q, bin, memo)
 }
 
-/// H = -Li2(q e^{i delta}) / q at the last few phases asked for: neighbouring hats share their
-/// ends, so a run of samples that all need the closed form takes one dilogarithm each, not three.
-/// A phase is reused only if it is the same number, so the values are those of a fresh memo.
+/// Which second antiderivative a closed form takes: H = -Li2(q z) / q, or the pole form's
+/// -v ln(-v) on the branch `turns` (Eq. 8a).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Antiderivative {
+    Dilogarithm,
+    Pole { turns: f64 },
+}
+
+/// The closed forms' antiderivatives at the last few phases asked for: neighbouring hats share
+/// their ends, so a run of samples that all need the closed form takes one dilogarithm (or
+/// logarithm) each, not three. A value is reused only for the same phase, the same number, and
+/// the same antiderivative, so the values are those of a fresh memo.
 #[derive(Default)]
 pub struct Antiderivatives {
-    seen: [(f64, Complex64); 3],
+    seen: [Option<(f64, Antiderivative, Complex64)>; 3],
     next: usize,
 }
 
 impl Antiderivatives {
-    fn h(&mut self, q: Complex64, delta: f64) -> Complex64 {
-        if let Some(&(_, h)) = self.seen.iter().find(|(d, _)| *d == delta) {
-            return h;
+    fn get(&mut self, delta: f64, kind: Antiderivative, value: impl FnOnce() -> Complex64) -> Complex64 {
+        if let Some((_, _, h)) = self.seen.iter().flatten().find(|(d, k, _)| *d == delta && *k == kind) {
+            return *h;
         }
-        let h = -(q * Complex64::from_polar(1.0, delta)).li2() / q;
-        self.seen[self.next] = (delta, h);
+        let h = value();
+        self.seen[self.next] = Some((delta, kind, h));
         self.next = (self.next + 1) % self.seen.len();
         h
     }
+
+    fn h(&mut self, q: Complex64, delta: f64) -> Complex64 {
+        self.get(delta, Antiderivative::Dilogarithm, || -(q * Complex64::from_polar(1.0, delta)).li2() / q)
+    }
+}
+
+/// Widest reach of a hat in phase, and largest |w| = |ln(q z)| across it, that the pole form takes
+/// (Eq. 8a): within both, what it leaves out is under 1e-9 of q g.
+const POLE_FORM_MAX_REACH: f64 = 0.3;
+const POLE_FORM_MAX_W: f64 = 1.0;
+
+/// Q(w) = e^w / (1 - e^w) + 1 / w, the Bernoulli series -1/2 - w/12 + w^3/720 - ... (Eq. 8a), to
+/// w^9: the coefficients of w^0, w^1, w^3, ..., w^9.
+const POLE_Q: [f64; 6] = [-0.5, -1.0 / 12.0, 1.0 / 720.0, -1.0 / 30240.0, 1.0 / 1209600.0, -1.0 / 47900160.0];
+
+/// The closed form of `hat_mean` near a sharp fringe's pole (Eq. 8a). With w = ln(q z) on the
+/// branch nearest the node, q g = e^w / (1 - e^w) = -1 / w + Q(w): the mean of 1 / w over the hat
+/// is the second differences of its antiderivative -v ln(-v) (v = w along the hat; Re v < 0, so
+/// ln(-v) never meets its cut), one complex logarithm a sample along a run, where the dilogarithm
+/// would cost several; Q is smooth within |w| < 2 pi, and its mean is its Taylor series about the
+/// node in the hat's moments, to the fifth. None where the hat reaches too far for either.
+fn hat_mean_near_pole(
+    q: Complex64,
+    ln_q: Complex64,
+    bin: &PhaseBin,
+    memo: &mut Antiderivatives,
+) -> Option<Complex64> {
+    let (a, b) = (bin.phase_nm * bin.hat.below, bin.phase_nm * bin.hat.above);
+    let turns = ((ln_q.im + bin.delta) / TAU).round();
+    let theta = |phase: f64| ln_q.im + phase - TAU * turns;
+    let (theta_c, reach) = (theta(bin.delta), a.max(b));
+    let theta_max = theta_c.abs() + reach;
+    if reach > POLE_FORM_MAX_REACH || ln_q.re * ln_q.re + theta_max * theta_max > POLE_FORM_MAX_W.powi(2) {
+        return None;
+    }
+    let kind = Antiderivative::Pole { turns };
+    let mut lambda = |phase: f64| {
+        memo.get(phase, kind, || {
+            // ln(-v) from |v|^2, which cannot overflow here (|v| <= 1): no hypot.
+            let minus_v = Complex64::new(-ln_q.re, -theta(phase));
+            minus_v * Complex64::new(0.5 * minus_v.norm_sqr().ln(), minus_v.im.atan2(minus_v.re))
+        })
+    };
+    // The upper end first, as for the dilogarithm.
+    let (l_b, l_c, l_a) = (lambda(bin.ends[1]), lambda(bin.delta), lambda(bin.ends[0]));
+    let mean_inv_w = ((l_b - l_c) / b - (l_c - l_a) / a) * (2.0 / (a + b));
+    // Q's Taylor coefficients c_k = Q^(k)(w_c) / k! (Q odd but for its constant, so in y = w_c^2),
+    // against E[(i t)^k] along the hat w = w_c + i t.
+    let w = Complex64::new(ln_q.re, theta_c);
+    let y = w * w;
+    let [q0, q1, q3, q5, q7, q9] = POLE_Q;
+    let c0 = q0 + w * (q1 + y * (q3 + y * (q5 + y * (q7 + y * q9))));
+    let c1 = q1 + y * (3.0 * q3 + y * (5.0 * q5 + y * (7.0 * q7 + y * (9.0 * q9))));
+    let c2 = w * (3.0 * q3 + y * (10.0 * q5 + y * (21.0 * q7 + y * (36.0 * q9))));
+    let c3 = q3 + y * (10.0 * q5 + y * (35.0 * q7 + y * (84.0 * q9)));
+    let c4 = w * (5.0 * q5 + y * (35.0 * q7 + y * (126.0 * q9)));
+    let c5 = q5 + y * (21.0 * q7 + y * (126.0 * q9));
+    let phi = bin.phase_nm;
+    let [m1, m2, m3, m4, _] = bin.hat.moments;
+    let (a2, b2) = (a * a, b * b);
+    let e = [
+        phi * m1,
+        phi * phi * m2,
+        phi * phi * phi * m3,
+        (phi * phi) * (phi * phi) * m4,
+        (b - a) * (a2 * a2 + a2 * b2 + b2 * b2) / 21.0,
+    ];
+    let i = Complex64::i();
+    let mean_q = c0 + i * (c1 * e[0] - c3 * e[2] + c5 * e[4]) - c2 * e[1] + c4 * e[3];
+    Some((mean_q - mean_inv_w) / q)
 }
 
 /// Widest hat, in phase, that the closed form sums as its harmonic series: over a narrower one the
@@ -324,9 +421,16 @@ impl Antiderivatives {
 /// few dilogarithms where the series takes dozens of terms (coarse spectral grids, thick films).
 pub const SERIES_MAX_WIDTH: f64 = 1.0;
 
-/// The closed form of `hat_mean`, exact at any width: the harmonic series where |q| < 1/2 and the
-/// hat is narrower than SERIES_MAX_WIDTH, the dilogarithm's second differences elsewhere.
-fn hat_mean_closed(q: Complex64, bin: &PhaseBin, memo: &mut Antiderivatives) -> Complex64 {
+/// The closed form of `hat_mean`, exact at any width: the pole form near a sharp fringe where
+/// the hat is narrow enough (`hat_mean_near_pole`), the harmonic series where |q| < 1/2 and the
+/// hat is narrower than SERIES_MAX_WIDTH, the dilogarithm's second differences elsewhere
+/// (`hat_mean_dilogarithm`). `ln_q`, if known, is ln(q).
+fn hat_mean_closed(
+    q: Complex64,
+    ln_q: Option<Complex64>,
+    bin: &PhaseBin,
+    memo: &mut Antiderivatives,
+) -> Complex64 {
     let (a, b) = (bin.phase_nm * bin.hat.below, bin.phase_nm * bin.hat.above);
     if a + b == 0.0 {
         return bin.z / (1.0 - q * bin.z);
@@ -334,6 +438,9 @@ fn hat_mean_closed(q: Complex64, bin: &PhaseBin, memo: &mut Antiderivatives) -> 
     if q == Complex64::ZERO {
         // The hat's own transform at unit frequency: (2 / (A + B)) (A psi(-A) + B psi(B)).
         return bin.z * hat_transform(a, b, 1.0)[0];
+    }
+    if let Some(mean) = hat_mean_near_pole(q, ln_q.unwrap_or_else(|| q.ln()), bin, memo) {
+        return mean;
     }
     if q.norm_sqr() < 0.25 && a + b < SERIES_MAX_WIDTH {
         // sum_k q^(k-1) z^k phi(k), phi the hat's transform at frequency k: no differences to
@@ -350,6 +457,14 @@ fn hat_mean_closed(q: Complex64, bin: &PhaseBin, memo: &mut Antiderivatives) -> 
         }
         return sum;
     }
+    hat_mean_dilogarithm(q, bin, memo)
+}
+
+/// The closed form of `hat_mean` at any width from the second antiderivative of g,
+/// H = -Li2(q z) / q: (2 / (A + B)) [(H(delta + B) - H(delta)) / B - (H(delta) - H(delta - A)) / A],
+/// A and B the hat's reaches in phase.
+fn hat_mean_dilogarithm(q: Complex64, bin: &PhaseBin, memo: &mut Antiderivatives) -> Complex64 {
+    let (a, b) = (bin.phase_nm * bin.hat.below, bin.phase_nm * bin.hat.above);
     // The upper end first: samples in order of wavelength share it with the one before.
     let h_b = memo.h(q, bin.ends[1]);
     let h_c = memo.h(q, bin.delta);
@@ -419,6 +534,8 @@ pub struct AirySeries {
     b: Complex64,
     q: Complex64,
     q_abs: f64,
+    /// ln(q), which the pole form of the closed hat mean takes (Eq. 8a).
+    ln_q: Complex64,
     /// The Taylor forms' remainder factors for R = A0 + 2 Re[B g]: g's, scaled by 2 |B|.
     bounds: HatBounds,
 }
@@ -433,7 +550,7 @@ impl AirySeries {
         let t_sq = t.norm_sqr();
         let a0 = r12 * r12 + t_sq / one_minus_q_sq;
         let b = t * r12 + q * (t_sq / one_minus_q_sq);
-        AirySeries { a0, b, q, q_abs, bounds: HatBounds::new(q_abs, 2.0 * b.norm()) }
+        AirySeries { a0, b, q, q_abs, ln_q: q.ln(), bounds: HatBounds::new(q_abs, 2.0 * b.norm()) }
     }
 
     /// The incoherent limit: R12 + (1 - R12)^2 R23 / (1 - R12 R23), the mean of R over a period.
@@ -450,21 +567,16 @@ impl AirySeries {
     /// The mean of R over the sample's hat (Eq. 8): A0 + 2 Re[B mean(g)], `hat_mean`.
     #[inline(always)]
     pub fn bin_average(&self, bin: &PhaseBin) -> f64 {
-        self.bin_average_with(bin, &mut Antiderivatives::default())
-    }
-
-    /// `bin_average` with the closed form's antiderivatives shared through `memo`.
-    #[inline(always)]
-    fn bin_average_with(&self, bin: &PhaseBin, memo: &mut Antiderivatives) -> f64 {
-        self.a0 + 2.0 * (self.b * hat_mean(self.q, self.q_abs, &self.bounds, bin, memo)).re
+        let memo = &mut Antiderivatives::default();
+        self.a0 + 2.0 * (self.b * hat_mean(self.q, self.q_abs, Some(self.ln_q), &self.bounds, bin, memo)).re
     }
 
     /// `bin_average` by its Taylor forms of order 1 and 3 only, without branches: the one its
-    /// bounds pick, clamped to [0, 1], and whether either bound holds (false where
-    /// `bin_average` needs its fifth-order or closed form). The same operations in the same
-    /// order, so the same values.
+    /// bounds pick, clamped to [0, 1], or NaN where neither holds (where `bin_average` needs its
+    /// fifth-order or closed form); and the order-3 form and distance bound, which those forms
+    /// take on from (`past_third`). The same operations in the same order, so the same values.
     #[inline(always)]
-    fn cheap_average(&self, z_re: f64, z_im: f64, phi: f64, moments: [f64; 4], above: f64) -> (f64, bool) {
+    fn cheap_average(&self, z_re: f64, z_im: f64, phi: f64, moments: [f64; 4], above: f64) -> Cheap {
         let [m1, m2, m3, m4] = moments;
         let (phi2, phi3) = (phi * phi, phi * phi * phi);
         let mu = [phi * m1, phi2 * m2 / 2.0, phi3 * m3 / 6.0];
@@ -475,9 +587,31 @@ impl AirySeries {
         let third_ok = (m > 0.0) & (b_3 * (phi2 * phi2 * m4) <= m_cubed * m * m);
         let g = if first_ok { first } else { third };
         let value = self.a0 + 2.0 * (self.b.re * g[0] - self.b.im * g[1]);
-        (value.clamp(0.0, 1.0), first_ok | third_ok)
+        Cheap { value: if first_ok | third_ok { value.clamp(0.0, 1.0) } else { f64::NAN }, third, m }
+    }
+
+    /// `bin_average` of a sample whose order-1 and order-3 forms do not hold, from what
+    /// `cheap_average` left.
+    #[inline(always)]
+    fn past_third(&self, bin: &PhaseBin, cheap: (f64, f64, f64), memo: &mut Antiderivatives) -> f64 {
+        let (third_re, third_im, m) = cheap;
+        let g =
+            hat_mean_past_third(self.q, Some(self.ln_q), &self.bounds, bin, [third_re, third_im], m, memo);
+        self.a0 + 2.0 * (self.b * g).re
     }
 }
+
+/// What `AirySeries::cheap_average` gives: the value of the Taylor form of order 1 or 3 that its
+/// bounds pick (NaN where neither holds), and the order-3 form and distance bound `m`.
+struct Cheap {
+    value: f64,
+    third: [f64; 2],
+    m: f64,
+}
+
+/// Per polarisation, what the branch-free pass of `bin_averages` leaves for the samples that need
+/// more: the order-3 forms' real and imaginary parts and the distance bounds, one array each.
+pub type PastThird = [Vec<f64>; 3];
 
 /// The hat means R_s and R_p of Eq. 8 at many spectral samples of one film at once, into
 /// `out.0` and `out.1`, each clamped to [0, 1] as `FilmAtAngle::reflectance` clamps. Sample k has
@@ -485,22 +619,26 @@ impl AirySeries {
 /// hat `hats[k]`, whose first four moments and upper reach are also laid out as plain arrays in
 /// `moments` (E[t], E[t^2], E[t^3], E[t^4], reach above). Every sample first takes the Taylor
 /// form of order 1 or 3, as `bin_average` chooses them, in one branch-free pass that the compiler
-/// vectorises; the few near a sharp fringe's peak or on a thick film, where either polarisation
-/// needs more, then go through `bin_average` itself. So each value is the one
-/// `FilmAtAngle::reflectance` gives.
+/// vectorises, which also keeps the order-3 form and distance bound in `scratch`; the few near a
+/// sharp fringe's peak or on a thick film, where either polarisation needs more, then go on from
+/// there as `bin_average` does. So each value is the one `FilmAtAngle::reflectance` gives.
 pub fn bin_averages(
     (s, p): (&AirySeries, &AirySeries),
     phase_nm: f64,
     samples: (&[f64], &[Hat], &[[f64; 5]]),
     (z_re, z_im): (&[f64], &[f64]),
     out: (&mut [f64], &mut [f64]),
+    scratch: &mut [PastThird; 2],
 ) {
+    for v in scratch.iter_mut().flatten() {
+        v.resize(out.0.len(), 0.0);
+    }
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has just been found to support AVX2.
-        return unsafe { bin_averages_avx2((s, p), phase_nm, samples, (z_re, z_im), out) };
+        return unsafe { bin_averages_avx2((s, p), phase_nm, samples, (z_re, z_im), out, scratch) };
     }
-    bin_averages_body((s, p), phase_nm, samples, (z_re, z_im), out)
+    bin_averages_body((s, p), phase_nm, samples, (z_re, z_im), out, scratch)
 }
 
 /// `bin_averages` compiled for AVX2 as well, four samples to a vector instead of two (without FMA,
@@ -513,8 +651,9 @@ fn bin_averages_avx2(
     samples: (&[f64], &[Hat], &[[f64; 5]]),
     z: (&[f64], &[f64]),
     out: (&mut [f64], &mut [f64]),
+    scratch: &mut [PastThird; 2],
 ) {
-    bin_averages_body(airy, phase_nm, samples, z, out)
+    bin_averages_body(airy, phase_nm, samples, z, out, scratch)
 }
 
 #[inline(always)]
@@ -524,23 +663,26 @@ fn bin_averages_body(
     (kappa, hats, moments): (&[f64], &[Hat], &[[f64; 5]]),
     (z_re, z_im): (&[f64], &[f64]),
     (out_s, out_p): (&mut [f64], &mut [f64]),
+    [[re_s, im_s, m_s], [re_p, im_p, m_p]]: &mut [PastThird; 2],
 ) {
     let n = out_s.len();
     let (out_p, moments, z_re, z_im) = (&mut out_p[..n], &moments[..n], &z_re[..n], &z_im[..n]);
+    let (re_s, im_s, m_s) = (&mut re_s[..n], &mut im_s[..n], &mut m_s[..n]);
+    let (re_p, im_p, m_p) = (&mut re_p[..n], &mut im_p[..n], &mut m_p[..n]);
     for k in 0..n {
         let [m1, m2, m3, m4, above] = moments[k];
-        let (r_s, ok_s) = s.cheap_average(z_re[k], z_im[k], phase_nm, [m1, m2, m3, m4], above);
-        let (r_p, ok_p) = p.cheap_average(z_re[k], z_im[k], phase_nm, [m1, m2, m3, m4], above);
-        out_s[k] = if ok_s { r_s } else { f64::NAN };
-        out_p[k] = if ok_p { r_p } else { f64::NAN };
+        let c_s = s.cheap_average(z_re[k], z_im[k], phase_nm, [m1, m2, m3, m4], above);
+        let c_p = p.cheap_average(z_re[k], z_im[k], phase_nm, [m1, m2, m3, m4], above);
+        (out_s[k], re_s[k], im_s[k], m_s[k]) = (c_s.value, c_s.third[0], c_s.third[1], c_s.m);
+        (out_p[k], re_p[k], im_p[k], m_p[k]) = (c_p.value, c_p.third[0], c_p.third[1], c_p.m);
     }
-    for (series, out) in [(s, out_s), (p, out_p)] {
+    for (series, out, (re, im, m)) in [(s, out_s, (re_s, im_s, m_s)), (p, out_p, (re_p, im_p, m_p))] {
         let mut memo = Antiderivatives::default();
         for (k, o) in out.iter_mut().enumerate() {
             if o.is_nan() {
                 let z = Complex64::new(z_re[k], z_im[k]);
                 let bin = PhaseBin::at(phase_nm, kappa[k], z, hats[k]);
-                *o = series.bin_average_with(&bin, &mut memo).clamp(0.0, 1.0);
+                *o = series.past_third(&bin, (re[k], im[k], m[k]), &mut memo).clamp(0.0, 1.0);
             }
         }
     }
@@ -593,7 +735,7 @@ impl CrossSeries {
 /// within TAYLOR_TOLERANCE of the closed form.
 fn harmonic_bin_average(q: Complex64, bin: &PhaseBin) -> Complex64 {
     let q_abs = q.norm();
-    hat_mean(q, q_abs, &HatBounds::new(q_abs, 1.0), bin, &mut Antiderivatives::default())
+    hat_mean(q, q_abs, None, &HatBounds::new(q_abs, 1.0), bin, &mut Antiderivatives::default())
 }
 
 impl FilmStack {
@@ -816,7 +958,7 @@ mod tests {
                         let want = hat_quadrature(&bin, 4000, |d| {
                             Complex64::from_polar(1.0, d) / (1.0 - a.q * Complex64::from_polar(1.0, d))
                         });
-                        let got = hat_mean_closed(a.q, &bin, &mut Antiderivatives::default());
+                        let got = hat_mean_closed(a.q, None, &bin, &mut Antiderivatives::default());
                         worst = worst.max((got - want).norm());
                         assert!(
                             (got - want).norm() < 1e-9,
@@ -827,6 +969,36 @@ mod tests {
             }
         }
         eprintln!("closed hat mean against quadrature: worst {worst:.2e}");
+    }
+
+    /// The pole form of the closed hat mean (Eq. 8a) against the dilogarithm's, near the peaks of
+    /// fringes from soft to the sharpest (cos down to 1e-5, |q| to 1 - 3e-5), on hats from 0.01 rad
+    /// wide (narrower ones lose digits to either form's differences) to the widest it takes.
+    #[test]
+    fn the_pole_form_is_the_dilogarithm_form() {
+        use rand::SeedableRng;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let (mut taken, mut worst) = (0, 0.0f64);
+        for stack in STACKS {
+            for &cos in &[0.3, 0.05, 0.01, 1e-3, 1e-5] {
+                let Some((_, s, p)) = stack.at(cos).propagating() else { continue };
+                for a in [s, p] {
+                    for _ in 0..5000 {
+                        let bin = random_bin(&mut rng, a.q, -2.0..0.6f64.log10());
+                        let memo = &mut Antiderivatives::default();
+                        let Some(pole) = hat_mean_near_pole(a.q, a.q.ln(), &bin, memo) else { continue };
+                        let dilogarithm = hat_mean_dilogarithm(a.q, &bin, memo);
+                        // What the form leaves out is bounded for q g (Eq. 8a).
+                        let error = (pole - dilogarithm).norm() * a.q_abs;
+                        taken += 1;
+                        worst = worst.max(error);
+                        assert!(error < 1e-9, "{stack:?} cos {cos} {bin:?}: {pole} against {dilogarithm}");
+                    }
+                }
+            }
+        }
+        eprintln!("pole form against the dilogarithm: {taken} hats, worst {worst:.2e} of q g");
+        assert!(taken > 20_000, "{taken}");
     }
 
     /// The hat's transform (series and closed forms, with their derivatives) against the integral.
@@ -849,13 +1021,14 @@ mod tests {
 
     /// The hat mean to full precision: the Taylor series about the node summed until its terms
     /// vanish where the fringe's pole is over twice the hat's reach away (its terms then fall at
-    /// least as 2^-k), the closed form elsewhere.
+    /// least as 2^-k), the dilogarithm's closed form elsewhere (not the pole form, which is
+    /// among the forms checked against this).
     fn hat_mean_reference(q: Complex64, bin: &PhaseBin) -> Complex64 {
         let (a, b) = (bin.phase_nm * bin.hat.below, bin.phase_nm * bin.hat.above);
         let zeta = q * bin.z;
         let m = (1.0 - zeta).norm() - q.norm() * b;
         if m <= 2.0 * b.max(a) * q.norm() || a + b > 1.0 {
-            return hat_mean_closed(q, bin, &mut Antiderivatives::default());
+            return hat_mean_dilogarithm(q, bin, &mut Antiderivatives::default());
         }
         // g^(k) = i^k z P_k(zeta) / (1 - zeta)^(k+1), P_k the Eulerian polynomial (coefficients by
         // A(n, j) = (n - j) A(n-1, j-1) + (j + 1) A(n-1, j)), and E[t^k] of the hat; in scaled
@@ -965,9 +1138,11 @@ mod tests {
                     let args =
                         ((&s, &p), phase_nm, (&kappa[..], &hats[..], &moments[..]), (&z_re[..], &z_im[..]));
                     let [ps, pp] = &mut portable;
-                    bin_averages_body(args.0, args.1, args.2, args.3, (ps, pp));
+                    let mut scratch = [[vec![0.0; n], vec![0.0; n], vec![0.0; n]], Default::default()];
+                    scratch[1] = scratch[0].clone();
+                    bin_averages_body(args.0, args.1, args.2, args.3, (ps, pp), &mut scratch);
                     let [ds, dp] = &mut dispatched;
-                    bin_averages(args.0, args.1, args.2, args.3, (ds, dp));
+                    bin_averages(args.0, args.1, args.2, args.3, (ds, dp), &mut Default::default());
                     let want = [want(&s), want(&p)];
                     assert_eq!(portable, want, "{stack:?} cos {cos} d {d}");
                     assert_eq!(dispatched, want, "{stack:?} cos {cos} d {d}");

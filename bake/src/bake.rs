@@ -6,7 +6,7 @@ use crate::airy::{FilmStack, Polarised};
 use crate::coherence;
 use crate::fresnel::{cos_theta_in, fresnel_r};
 use crate::lut::{Lut, LutSpec};
-use crate::spectral::{DirectSum, Spectrum, WavelengthGrid};
+use crate::spectral::{DirectSum, Scratch, Spectrum, WavelengthGrid};
 use crate::transform::{self, Harmonics, SpectralTransform};
 use glam::DVec3;
 use num_complex::Complex64;
@@ -130,7 +130,7 @@ pub fn bake_row(
     const REANCHOR: usize = 64;
     let [_, d_linear, d_quadratic] = spec.thickness_axis.polynomial(spec.width, spec.thickness_nm);
     let mut phasors = Phasors::new(sum.centres().iter().map(|c| phase_per_nm * c), d_linear, d_quadratic);
-    let mut scratch = Vec::new();
+    let mut scratch = Scratch::default();
     d.iter()
         .enumerate()
         .map(|(i, &d_nm)| {

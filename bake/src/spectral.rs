@@ -1,7 +1,7 @@
 //! Spectral integration of film reflectance against the CIE observer under an illuminant, straight
 //! to linear RGB: Rec.709, or other primaries by `Spectrum::in_primaries` (MODEL.md, Eq. 10-11b).
 
-use crate::airy::{bin_averages, AirySeries, FilmAtAngle, FilmStack, Hat, Polarised};
+use crate::airy::{bin_averages, AirySeries, FilmAtAngle, FilmStack, Hat, PastThird, Polarised};
 use crate::cie::{cmf_xyz, Illuminant, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
 use crate::colour::{delta_e_2000, rec709_to_xyz, xyz_to_lab, Primaries, REC709_PRIMARIES_XY};
 use glam::{DMat3, DVec3};
@@ -165,12 +165,13 @@ impl<'a> DirectSum<'a> {
         airy: (&AirySeries, &AirySeries),
         phase_nm: f64,
         z: (&[f64], &[f64]),
-        scratch: &mut Vec<f64>,
+        scratch: &mut Scratch,
     ) -> Polarised<DVec3> {
         let n = self.kappa.len();
-        scratch.resize(2 * n, 0.0);
-        let (r_s, r_p) = scratch.split_at_mut(n);
-        bin_averages(airy, phase_nm, (&self.kappa, &self.hats, &self.moments), z, (r_s, r_p));
+        scratch.reflectance.resize(2 * n, 0.0);
+        let (r_s, r_p) = scratch.reflectance.split_at_mut(n);
+        let samples = (&self.kappa[..], &self.hats[..], &self.moments[..]);
+        bin_averages(airy, phase_nm, samples, z, (r_s, r_p), &mut scratch.past_third);
         // Four partial sums a channel, so that the dot products vectorise.
         let rgb = |r: &[f64]| {
             DVec3::from_array(self.weight.each_ref().map(|w| {
@@ -196,11 +197,18 @@ impl<'a> DirectSum<'a> {
                 let phase_nm = phase_per_nm * d_nm;
                 let (z_im, z_re): (Vec<f64>, Vec<f64>) =
                     self.kappa.iter().map(|c| (phase_nm * c).sin_cos()).unzip();
-                self.rgb_from_phasors((&s, &p), phase_nm, (&z_re, &z_im), &mut Vec::new())
+                self.rgb_from_phasors((&s, &p), phase_nm, (&z_re, &z_im), &mut Scratch::default())
             }
             _ => self.spectrum.film_rgb_polarised_at(film, d_nm),
         }
     }
+}
+
+/// The working arrays of `DirectSum::rgb_from_phasors`, reused from film to film.
+#[derive(Default)]
+pub struct Scratch {
+    reflectance: Vec<f64>,
+    past_third: [PastThird; 2],
 }
 
 /// The wavelength whose spectral colour lies on the ray from `white_xy` through `xy` (CIE 15:2004,

@@ -64,7 +64,15 @@ impl Harmonics {
         // each step of M multiplies the s part by |q_s| and the p part by |q_p|.
         let (mut rest_s, mut rest_p) = (abs(b_s) / (1.0 - qs), abs(b_p) / (1.0 - qp));
         let (mut term_s, mut term_p) = (b_s, b_p);
-        let (mut c, mut rest, mut prefix) = (Vec::new(), vec![rest_s + rest_p], vec![0.0]);
+        // Sized once: the error report builds harmonics at every one of its points, on every
+        // core, and growing three vectors there cost more than the sums themselves.
+        let (mut c, mut rest, mut prefix) = (
+            Vec::with_capacity(MAX_HARMONICS),
+            Vec::with_capacity(MAX_HARMONICS + 1),
+            Vec::with_capacity(MAX_HARMONICS + 1),
+        );
+        rest.push(rest_s + rest_p);
+        prefix.push(0.0);
         while rest_s + rest_p > 0.5 * TAYLOR_TOLERANCE && c.len() < MAX_HARMONICS {
             let c_m = term_s + term_p;
             c.push(c_m);
