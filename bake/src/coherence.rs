@@ -3,18 +3,18 @@
 //! the table's thickness axis can stop there and hand thicker films the incoherent sum.
 //!
 //! The spectral density is piecewise linear in wavenumber (Eq. 8), so its transform is
-//! F_c(u) = -(1 / u^2) sum_j s_j e^{i u kappa_j} exactly, s_j the jumps of its slope at the nodes.
-//! A film's colour leaves the incoherent sum by Re[sum_m C_m F_c(m u_1)] (Eq. 20), at most
+//! F_c(u) = -(1 / u^2) sum_j s_j e^{i u kappa_j} exactly, s_j the jumps of its slope at the nodes
+//! (`kinks::Kinks`). A film's colour leaves the incoherent sum by Re[sum_m C_m F_c(m u_1)] (Eq. 20), at most
 //! sum_m |C_m| E_c(m u_1) with E_c(u) = max |F_c| from u on: sampled densely up to the u where
 //! sum_j |s_j| / u^2 is negligible, bounded by it beyond. The bound falls with thickness, so the
 //! limit is found by bisection, row by row.
 
 use crate::airy::FilmStack;
+use crate::kinks::Kinks;
 use crate::lut::LutSpec;
 use crate::spectral::{SpectralSample, Spectrum};
 use crate::Polarised;
 use glam::DVec3;
-use num_complex::Complex64;
 use rayon::prelude::*;
 use std::sync::{Arc, Mutex};
 
@@ -60,80 +60,36 @@ impl Envelope {
     }
 
     fn new(spectrum: &Spectrum) -> Option<Envelope> {
-        // The density's nodes in order of wavenumber, zero one step beyond each end (Hat::new).
-        let mut nodes: Vec<(f64, DVec3)> = Vec::with_capacity(3 * spectrum.samples.len());
-        for s in &spectrum.samples {
-            if s.bin_nm <= 0.0 {
-                return None;
-            }
-            let (kappa, hat) = crate::airy::Hat::new(s.lambda_nm, s.bin_nm);
-            nodes.push((kappa, s.rgb_weight * (2.0 / (hat.below + hat.above))));
-            nodes.push((hat.lo, DVec3::ZERO));
-            nodes.push((hat.hi, DVec3::ZERO));
-        }
-        nodes.sort_by(|a, b| a.0.total_cmp(&b.0));
-        // The end nodes of neighbouring samples are the samples' own nodes: keep each kappa once,
-        // the sample's density where it has one.
-        nodes.dedup_by(|later, earlier| {
-            let same = (later.0 - earlier.0).abs() <= 1e-12 * earlier.0;
-            if same && earlier.1 == DVec3::ZERO {
-                earlier.1 = later.1;
-            }
-            same
-        });
-        let slope = |i: usize| (nodes[i + 1].1 - nodes[i].1) / (nodes[i + 1].0 - nodes[i].0);
-        let jumps: Vec<(f64, DVec3)> = (0..nodes.len())
-            .map(|i| {
-                let left = if i > 0 { slope(i - 1) } else { DVec3::ZERO };
-                let right = if i + 1 < nodes.len() { slope(i) } else { DVec3::ZERO };
-                (nodes[i].0, right - left)
-            })
-            .collect();
-        let kinks: DVec3 = jumps.iter().map(|j| j.1.abs()).sum();
+        let kinks = Kinks::of(spectrum)?;
+        let kinks_abs = kinks.abs_sum();
         let weight_abs: DVec3 = spectrum.samples.iter().map(|s| s.rgb_weight.abs()).sum();
-        let (lo, hi) = (nodes[0].0, nodes[nodes.len() - 1].0);
+        let (lo, hi) = kinks.span();
         // |F_c| turns at most as fast as the density's half-span: an eighth of a turn a sample.
         let du = std::f64::consts::PI / 8.0 / (0.5 * (hi - lo));
-        let u_far = (kinks.max_element() / NEGLIGIBLE).sqrt();
+        let u_far = (kinks_abs.max_element() / NEGLIGIBLE).sqrt();
         let n = (u_far / du).ceil() as usize + 1;
-        let kappa_0 = 0.5 * (hi + lo);
-        const CHUNK: usize = 256;
-        let magnitudes: Vec<DVec3> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .flat_map_iter(|k| {
-                let first = k * CHUNK;
-                let len = CHUNK.min(n - first);
-                let mut sums = vec![[Complex64::ZERO; 3]; len];
-                for &(kappa, s) in &jumps {
-                    let a = kappa - kappa_0;
-                    let mut e = Complex64::from_polar(1.0, first as f64 * du * a);
-                    let step = Complex64::from_polar(1.0, du * a);
-                    for sum in sums.iter_mut() {
-                        for c in 0..3 {
-                            sum[c] += e * s[c];
-                        }
-                        e *= step;
-                    }
+        let magnitudes: Vec<DVec3> = kinks
+            .sums::<1>(0.5 * (hi + lo), du, n)
+            .into_iter()
+            .enumerate()
+            .map(|(i, [sum])| {
+                let u = i as f64 * du;
+                // The kink form cancels near u = 0, where |F_c| is anyway near sum |w_c|.
+                if u * (hi - lo) < 50.0 {
+                    weight_abs
+                } else {
+                    DVec3::from_array(sum.map(|s| s.norm())) / (u * u)
                 }
-                sums.into_iter().enumerate().map(move |(i, sum)| {
-                    let u = (first + i) as f64 * du;
-                    // The kink form cancels near u = 0, where |F_c| is anyway near sum |w_c|.
-                    if u * (hi - lo) < 50.0 {
-                        weight_abs
-                    } else {
-                        DVec3::from_array(sum.map(|s| s.norm())) / (u * u)
-                    }
-                })
             })
             .collect();
         let mut tail_max = magnitudes;
-        let mut running = kinks / (u_far * u_far);
+        let mut running = kinks_abs / (u_far * u_far);
         for m in tail_max.iter_mut().rev() {
             running = running.max(*m);
             *m = running;
         }
         let tail_relative = tail_max.iter().map(|e| (*e / weight_abs).max_element().min(1.0)).collect();
-        Some(Envelope { du, tail_max, tail_relative, kinks, weight_abs })
+        Some(Envelope { du, tail_max, tail_relative, kinks: kinks_abs, weight_abs })
     }
 
     /// max_c E_c(u) / sum |w_c|: how far |F_c| has decayed from u on, relative to its bound anywhere.

@@ -11,6 +11,7 @@ pub mod cie;
 pub mod coherence;
 pub mod colour;
 pub mod fresnel;
+pub mod kinks;
 pub mod lut;
 pub mod lut_file;
 pub mod measure;

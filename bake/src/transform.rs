@@ -6,8 +6,9 @@
 //! interpolation are bounded, so that a colour is within TAYLOR_TOLERANCE (per unit of the
 //! channel's absolute weight) of Eq. 8 summed exactly, as the direct sum is.
 
-use crate::airy::{hat_transform_at, FilmAtAngle, Hat, Polarised, TAYLOR_TOLERANCE};
+use crate::airy::{FilmAtAngle, Hat, Polarised, TAYLOR_TOLERANCE};
 use crate::coherence::Envelope;
+use crate::kinks::Kinks;
 use crate::lut::LutSpec;
 use crate::spectral::{DirectSum, Spectrum};
 use glam::DVec3;
@@ -18,7 +19,7 @@ use std::sync::Arc;
 /// Most harmonics a film's series is kept to. Near grazing incidence (|q| -> 1) thin films need
 /// more, and are summed directly; thick ones need fewer, as the transform has decayed where their
 /// later harmonics read it (Eq. 21).
-pub const MAX_HARMONICS: usize = 128;
+pub const MAX_HARMONICS: usize = 256;
 
 /// Largest sum of |C_m| that the table's interpolation bound is sized for (Eq. 22); a film with a
 /// larger one (a sharp fringe near grazing incidence) is summed directly.
@@ -128,52 +129,43 @@ pub struct SpectralTransform {
 
 impl SpectralTransform {
     /// The table for `spectrum` over u in [0, u_max], truncating series by `envelope` if given.
+    /// From the density's kinks (`kinks::Kinks`) at u > 0, where G_c = -S_0,c / u^2 and its
+    /// derivatives follow from the kink sums S_p,c; at u = 0 from the density's moments.
     pub fn new(spectrum: &Spectrum, u_max: f64, envelope: Option<Arc<Envelope>>) -> Self {
+        let kinks = Kinks::of(spectrum).expect("a transform's spectrum has bins (Eq. 8)");
         let bins = bins(spectrum);
         let (kappa_0, du) = table_layout(&bins);
         let n = (u_max.max(0.0) / du).ceil() as usize + 2;
-        // Stepped phasors in u, re-anchored every CHUNK samples so that rounding cannot accumulate.
-        const CHUNK: usize = 64;
-        let table = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .flat_map_iter(|k| {
-                let first = k * CHUNK;
-                let mut out = vec![[[Complex64::ZERO; 3]; 3]; CHUNK.min(n - first)];
-                for &(kappa, hat, w) in &bins {
-                    let (a, below, above) = (kappa - kappa_0, hat.below, hat.above);
-                    let u_first = first as f64 * du;
-                    let phasor = |k: f64| {
-                        (Complex64::from_polar(1.0, u_first * k), Complex64::from_polar(1.0, du * k))
-                    };
-                    let ((mut shift, shift_step), (mut e_below, below_step), (mut e_above, above_step)) =
-                        (phasor(a), phasor(-below), phasor(above));
-                    for (i, o) in out.iter_mut().enumerate() {
-                        let u = (first + i) as f64 * du;
-                        let [h0, h1, h2] = if below + above > 0.0 {
-                            hat_transform_at(below, above, u, e_below, e_above)
-                        } else {
-                            [Complex64::ONE, Complex64::ZERO, Complex64::ZERO]
-                        };
-                        // d^n/du^n of e^{i a u} hat(u), scaled by du^n.
-                        let i_a = Complex64::new(0.0, a);
-                        let f0 = shift * h0;
-                        let f1 = shift * (i_a * h0 + h1) * du;
-                        let f2 = shift * (i_a * i_a * h0 + i_a * h1 * 2.0 + h2) * (du * du);
-                        for c in 0..3 {
-                            o[c][0] += f0 * w[c];
-                            o[c][1] += f1 * w[c];
-                            o[c][2] += f2 * w[c];
-                        }
-                        shift *= shift_step;
-                        e_below *= below_step;
-                        e_above *= above_step;
-                    }
-                }
-                out
+        // M_p,c = integral of rho_c (kappa - kappa_0)^p, from each hat's E[t] and E[t^2] about its node.
+        let mut moments = [DVec3::ZERO; 3];
+        for (kappa, hat, w) in &bins {
+            let [m1, m2, ..] = hat.low_moments();
+            let x = kappa - kappa_0;
+            moments[0] += *w;
+            moments[1] += *w * (x + m1);
+            moments[2] += *w * (x * x + 2.0 * x * m1 + m2);
+        }
+        let i = Complex64::i();
+        let mut table: Vec<[[Complex64; 3]; 3]> = kinks
+            .sums::<3>(kappa_0, du, n)
+            .into_iter()
+            .enumerate()
+            .map(|(j, [s0, s1, s2])| {
+                let u = j as f64 * du;
+                let (u2, u3) = (u * u, u * u * u);
+                std::array::from_fn(|c| {
+                    let g = -s0[c] / u2;
+                    let g1 = 2.0 * s0[c] / u3 - i * s1[c] / u2;
+                    let g2 = -6.0 * s0[c] / (u2 * u2) + 4.0 * i * s1[c] / u3 + s2[c] / u2;
+                    [g, g1 * du, g2 * (du * du)]
+                })
             })
             .collect();
-        let white = bins.iter().map(|b| b.2).sum();
-        SpectralTransform { kappa_0, du, table, white, envelope }
+        table[0] = std::array::from_fn(|c| {
+            let [m0, m1, m2] = moments.map(|m| m[c]);
+            [Complex64::new(m0, 0.0), i * (m1 * du), Complex64::new(-m2 * du * du, 0.0)]
+        });
+        SpectralTransform { kappa_0, du, table, white: moments[0], envelope }
     }
 
     /// The table for every film a LUT of this spec tabulates by the transform (`lut_rows`).
@@ -282,12 +274,12 @@ fn table_layout(bins: &[(f64, Hat, DVec3)]) -> (f64, f64) {
 
 /// What the parts of a bake cost on one core, in ns (release build, this project's 2-core
 /// machine; only their ratios matter): a sample of the table, a harmonic of a texel, a texel of
-/// the direct sum.
-const TABLE_SAMPLE_NS: f64 = 12.7e3;
-const HARMONIC_NS: f64 = 23.5;
-const DIRECT_TEXEL_NS: f64 = 16.1e3;
+/// the direct sum. Measured by `RAYON_NUM_THREADS=1 cargo bench -p thinfilm-bake --bench bake -- parts`.
+const TABLE_SAMPLE_NS: f64 = 3.1e3;
+const HARMONIC_NS: f64 = 23.2;
+const DIRECT_TEXEL_NS: f64 = 15.9e3;
 /// A texel of the direct sum on its own, without the row's stepped phasors.
-const LONE_TEXEL_NS: f64 = 24.0e3;
+const LONE_TEXEL_NS: f64 = 23.1e3;
 
 /// Tables whose films reach past `sizing::COHERENCE_SEARCH_FROM_NM` truncate series by the
 /// spectrum's envelope (thick films need few harmonics); thinner ones do not need to.
