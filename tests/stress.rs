@@ -37,6 +37,24 @@ proptest! {
     }
 
     #[test]
+    fn films_meet_light_at_any_grazing_angle(
+        stack in stack(),
+        d_nm in prop_oneof![0.0..1e6f64, 0.0..10.0f64],
+        log_cos in -320.0..-6.0f64,
+        lambda in 360.0..830.0f64,
+        bin in prop_oneof![Just(0.0), Just(1.0), Just(5.0)],
+    ) {
+        // A ray that grazes a sphere can meet it at any cos, down to f64's subnormals.
+        let cos = 10f64.powf(log_cos);
+        let r = stack.at(cos).reflectance(d_nm, lambda, bin);
+        for v in [r.s, r.p] {
+            prop_assert!(v.is_finite() && (0.0..=1.0).contains(&v), "{stack:?} d {d_nm} cos {cos:e}: {r:?}");
+        }
+        let cross = stack.cross_terms_at(cos).at(d_nm, lambda, bin);
+        prop_assert!(cross.iter().all(|c| c.is_finite()), "{stack:?} d {d_nm} cos {cos:e}: {cross:?}");
+    }
+
+    #[test]
     fn reflectance_is_continuous_at_the_edges_of_its_domain(
         stack in stack(),
         d_nm in 0.1..2000.0f64,

@@ -31,7 +31,7 @@ impl FilmStack {
         let bare = Polarised { s: r13_s.norm_sqr(), p: r13_p.norm_sqr() };
         // At grazing incidence any film reflects everything, unless the film is the outer medium
         // itself (no interface to reflect at, only the bare n1|n3 one).
-        let regime = if cos_theta_1 <= 0.0 && eta_2 != eta_1 {
+        let regime = if self.reflects_whole(cos_theta_1) {
             Regime::Grazing
         } else if cos_theta_1 <= 0.0 {
             Regime::Bare
@@ -53,6 +53,25 @@ impl FilmStack {
             }
         };
         FilmAtAngle { bare, regime }
+    }
+
+    /// Whether light at `cos_theta_1` meets a film (of an index other than the outer medium's)
+    /// as at grazing incidence, reflecting everything (Eq. 9): at cos theta_1 = 0, and so near it
+    /// that r12 rounds to -1 (below about 1e-17), where Eq. 6 would divide 0 by 0 for a
+    /// reflectance within 1e-16 of 1.
+    fn reflects_whole(&self, cos_theta_1: f64) -> bool {
+        let FilmStack { eta_outer: eta_1, eta_film: eta_2, .. } = *self;
+        if eta_2 == eta_1 {
+            return false;
+        }
+        if cos_theta_1 <= 0.0 {
+            return true;
+        }
+        let cos_2 = cos_theta_in(eta_1, cos_theta_1, eta_2);
+        // An evanescent film (cos_2 imaginary) reflects totally at its outer face for any angle:
+        // that is frustrated total internal reflection, not grazing light.
+        let (r12_s, r12_p) = fresnel_r(eta_1, Complex64::new(cos_theta_1, 0.0), eta_2, cos_2);
+        cos_2.im == 0.0 && (r12_s.re.abs() >= 1.0 || r12_p.re.abs() >= 1.0)
     }
 }
 
@@ -746,9 +765,11 @@ impl FilmStack {
         let cos_2 = cos_theta_in(eta_1, cos_theta_1, eta_2);
         let cos_3 = cos_theta_in(eta_1, cos_theta_1, eta_3);
         // Intensity transmittance is |t|^2 eta_3 cos_3 / (eta_1 cos_1) (Born & Wolf, Sec. 1.5.3);
-        // at grazing incidence only the no-interface case transmits (Eq. 9).
-        let gain = if cos_theta_1 > 0.0 {
-            eta_3 * cos_3.re / (eta_1 * cos_theta_1)
+        // at grazing incidence only the no-interface case transmits (Eq. 9), and so where f64
+        // cannot form the ratio (cos theta_1 under about 1e-308), which is that limit's.
+        let ratio = eta_3 * cos_3.re / (eta_1 * cos_theta_1);
+        let gain = if cos_theta_1 > 0.0 && ratio.is_finite() {
+            ratio
         } else if eta_3 == eta_1 {
             1.0
         } else {
@@ -759,7 +780,7 @@ impl FilmStack {
             let t13 = fresnel_t(eta_1, eta_3, r13);
             [r13.0 * r13.1.conj(), t13.0 * t13.1.conj() * gain]
         };
-        let regime = if cos_theta_1 <= 0.0 && eta_2 != eta_1 {
+        let regime = if self.reflects_whole(cos_theta_1) {
             // r12 = -1 for both polarisations: everything reflects, nothing passes.
             CrossRegime::Constant([Complex64::ONE, Complex64::ZERO])
         } else if cos_theta_1 <= 0.0 {
