@@ -13,8 +13,8 @@ use rayon::prelude::*;
 
 /// The density's nodes in order of wavenumber and the jumps of its slope there, per channel.
 pub struct Kinks {
-    pub kappa: Vec<f64>,
-    pub jumps: Vec<DVec3>,
+    kappa: Vec<f64>,
+    jumps: Vec<DVec3>,
 }
 
 impl Kinks {
@@ -139,6 +139,7 @@ mod tests {
         let du = 997.0;
         let sums = kinks.sums::<3>(kappa_0, du, 200);
         let weight: DVec3 = spectrum.samples.iter().map(|s| s.rgb_weight.abs()).sum();
+        eprintln!("sum of |s_k| per channel: {:?}", kinks.abs_sum().to_array().map(|s| format!("{s:.2e}")));
         for j in [1, 2, 63, 64, 65, 199] {
             let u = j as f64 * du;
             // d^p/du^p of G(u) = sum_j w_j e^{i u (kappa_j - kappa_0)} phi_j(u), from the hats.

@@ -146,7 +146,7 @@ impl SpectralTransform {
             moments[2] += *w * (x * x + 2.0 * x * m1 + m2);
         }
         let i = Complex64::i();
-        let mut table: Vec<[[Complex64; 3]; 3]> = kinks
+        let table: Vec<[[Complex64; 3]; 3]> = kinks
             .sums::<3>(kappa_0, du, n)
             .into_iter()
             .enumerate()
@@ -154,6 +154,10 @@ impl SpectralTransform {
                 let u = j as f64 * du;
                 let (u2, u3) = (u * u, u * u * u);
                 std::array::from_fn(|c| {
+                    if j == 0 {
+                        let [m0, m1, m2] = moments.map(|m| m[c]);
+                        return [Complex64::new(m0, 0.0), i * (m1 * du), Complex64::new(-m2 * du * du, 0.0)];
+                    }
                     let g = -s0[c] / u2;
                     let g1 = 2.0 * s0[c] / u3 - i * s1[c] / u2;
                     let g2 = -6.0 * s0[c] / (u2 * u2) + 4.0 * i * s1[c] / u3 + s2[c] / u2;
@@ -161,10 +165,6 @@ impl SpectralTransform {
                 })
             })
             .collect();
-        table[0] = std::array::from_fn(|c| {
-            let [m0, m1, m2] = moments.map(|m| m[c]);
-            [Complex64::new(m0, 0.0), i * (m1 * du), Complex64::new(-m2 * du * du, 0.0)]
-        });
         SpectralTransform { kappa_0, du, table, white: moments[0], envelope }
     }
 
