@@ -242,6 +242,24 @@ impl HatBounds {
     }
 }
 
+/// g = z / (1 - q z) of one film and polarisation, with what its hat means take from q alone,
+/// formed once a film: |q|, ln(q) (the pole form, Eq. 8a) and the Taylor forms' bounds for g
+/// scaled by `scale`.
+#[derive(Clone, Copy, Debug)]
+struct Geometric {
+    q: Complex64,
+    q_abs: f64,
+    ln_q: Complex64,
+    bounds: HatBounds,
+}
+
+impl Geometric {
+    fn new(q: Complex64, scale: f64) -> Self {
+        let q_abs = q.norm();
+        Geometric { q, q_abs, ln_q: q.ln(), bounds: HatBounds::new(q_abs, scale) }
+    }
+}
+
 /// The hat mean of g = z / (1 - q z) at orders 1 and 3 of its Taylor series about the node
 /// (g + E[t] g' and + E[t^2] g'' / 2 + E[t^3] g''' / 6, with
 /// g^(k) = i^k z P_k(q z) / (1 - q z)^(k+1)), in real arithmetic without branches, and the
@@ -274,15 +292,9 @@ fn low_orders(q: Complex64, z_re: f64, z_im: f64, mu: [f64; 3], q_reach: f64) ->
 
 /// The hat mean of g = z / (1 - q z) over a sample's hat (Eq. 8): by the Taylor form of order 1,
 /// 3 or 5 where its remainder bound (`bounds`, for g scaled as they were built) is within
-/// TAYLOR_TOLERANCE, else in closed form (`hat_mean_closed`). `ln_q`, if known, is ln(q).
-fn hat_mean(
-    q: Complex64,
-    q_abs: f64,
-    ln_q: Option<Complex64>,
-    bounds: &HatBounds,
-    bin: &PhaseBin,
-    memo: &mut Antiderivatives,
-) -> Complex64 {
+/// TAYLOR_TOLERANCE, else in closed form (`hat_mean_closed`).
+fn hat_mean(g: &Geometric, bin: &PhaseBin, memo: &mut Antiderivatives) -> Complex64 {
+    let Geometric { q, q_abs, bounds, .. } = *g;
     let phi = bin.phase_nm;
     let [m1, m2, m3, m4, _] = bin.hat.moments;
     let (phi2, phi3) = (phi * phi, phi * phi * phi);
@@ -296,21 +308,20 @@ fn hat_mean(
     if m > 0.0 && b_3 * (phi2 * phi2 * m4) <= m_cubed * m * m {
         return Complex64::new(third[0], third[1]);
     }
-    hat_mean_past_third(q, ln_q, bounds, bin, third, m, memo)
+    hat_mean_past_third(g, bin, third, m, memo)
 }
 
 /// `hat_mean` for a sample whose Taylor forms of order 1 and 3 are not enough: the fifth-order
 /// form where its bound allows, the closed form elsewhere. `third` and `m` are the order-3 form
 /// and the distance bound that `low_orders` gave.
 fn hat_mean_past_third(
-    q: Complex64,
-    ln_q: Option<Complex64>,
-    bounds: &HatBounds,
+    g: &Geometric,
     bin: &PhaseBin,
     third: [f64; 2],
     m: f64,
     memo: &mut Antiderivatives,
 ) -> Complex64 {
+    let Geometric { q, ln_q, bounds, .. } = *g;
     let phi = bin.phase_nm;
     let [_, _, _, m4, e6] = bin.hat.moments;
     let (phi2, phi3) = (phi * phi, phi * phi * phi);
@@ -443,13 +454,8 @@ pub const SERIES_MAX_WIDTH: f64 = 1.0;
 /// The closed form of `hat_mean`, exact at any width: the pole form near a sharp fringe where
 /// the hat is narrow enough (`hat_mean_near_pole`), the harmonic series where |q| < 1/2 and the
 /// hat is narrower than SERIES_MAX_WIDTH, the dilogarithm's second differences elsewhere
-/// (`hat_mean_dilogarithm`). `ln_q`, if known, is ln(q).
-fn hat_mean_closed(
-    q: Complex64,
-    ln_q: Option<Complex64>,
-    bin: &PhaseBin,
-    memo: &mut Antiderivatives,
-) -> Complex64 {
+/// (`hat_mean_dilogarithm`). `ln_q` is ln(q).
+fn hat_mean_closed(q: Complex64, ln_q: Complex64, bin: &PhaseBin, memo: &mut Antiderivatives) -> Complex64 {
     let (a, b) = (bin.phase_nm * bin.hat.below, bin.phase_nm * bin.hat.above);
     if a + b == 0.0 {
         return bin.z / (1.0 - q * bin.z);
@@ -458,7 +464,7 @@ fn hat_mean_closed(
         // The hat's own transform at unit frequency: (2 / (A + B)) (A psi(-A) + B psi(B)).
         return bin.z * hat_transform(a, b, 1.0)[0];
     }
-    if let Some(mean) = hat_mean_near_pole(q, ln_q.unwrap_or_else(|| q.ln()), bin, memo) {
+    if let Some(mean) = hat_mean_near_pole(q, ln_q, bin, memo) {
         return mean;
     }
     if q.norm_sqr() < 0.25 && a + b < SERIES_MAX_WIDTH {
@@ -551,12 +557,8 @@ pub fn hat_transform_at(
 pub struct AirySeries {
     a0: f64,
     b: Complex64,
-    q: Complex64,
-    q_abs: f64,
-    /// ln(q), which the pole form of the closed hat mean takes (Eq. 8a).
-    ln_q: Complex64,
-    /// The Taylor forms' remainder factors for R = A0 + 2 Re[B g]: g's, scaled by 2 |B|.
-    bounds: HatBounds,
+    /// g and its Taylor forms' remainder factors for R = A0 + 2 Re[B g]: g's, scaled by 2 |B|.
+    g: Geometric,
 }
 
 impl AirySeries {
@@ -569,7 +571,7 @@ impl AirySeries {
         let t_sq = t.norm_sqr();
         let a0 = r12 * r12 + t_sq / one_minus_q_sq;
         let b = t * r12 + q * (t_sq / one_minus_q_sq);
-        AirySeries { a0, b, q, q_abs, ln_q: q.ln(), bounds: HatBounds::new(q_abs, 2.0 * b.norm()) }
+        AirySeries { a0, b, g: Geometric::new(q, 2.0 * b.norm()) }
     }
 
     /// The incoherent limit: R12 + (1 - R12)^2 R23 / (1 - R12 R23), the mean of R over a period.
@@ -580,14 +582,14 @@ impl AirySeries {
     /// B and q of Eq. 6, so that R(delta) = A0 + 2 Re[B sum_{m>=1} q^(m-1) e^{i m delta}]: the
     /// wavelength-free Fourier coefficients that the transform bake sums (Eq. 20).
     pub fn fourier(&self) -> (Complex64, Complex64) {
-        (self.b, self.q)
+        (self.b, self.g.q)
     }
 
     /// The mean of R over the sample's hat (Eq. 8): A0 + 2 Re[B mean(g)], `hat_mean`.
     #[inline(always)]
     pub fn bin_average(&self, bin: &PhaseBin) -> f64 {
         let memo = &mut Antiderivatives::default();
-        self.a0 + 2.0 * (self.b * hat_mean(self.q, self.q_abs, Some(self.ln_q), &self.bounds, bin, memo)).re
+        self.a0 + 2.0 * (self.b * hat_mean(&self.g, bin, memo)).re
     }
 
     /// `bin_average` by its Taylor forms of order 1 and 3 only, without branches: the one its
@@ -599,8 +601,8 @@ impl AirySeries {
         let [m1, m2, m3, m4] = moments;
         let (phi2, phi3) = (phi * phi, phi * phi * phi);
         let mu = [phi * m1, phi2 * m2 / 2.0, phi3 * m3 / 6.0];
-        let (first, third, m) = low_orders(self.q, z_re, z_im, mu, self.q_abs * phi * above);
-        let [b_1, b_3, _] = self.bounds.0;
+        let (first, third, m) = low_orders(self.g.q, z_re, z_im, mu, self.g.q_abs * phi * above);
+        let [b_1, b_3, _] = self.g.bounds.0;
         let m_cubed = m * m * m;
         let first_ok = (m > 0.0) & (b_1 * (phi2 * m2) <= m_cubed);
         let third_ok = (m > 0.0) & (b_3 * (phi2 * phi2 * m4) <= m_cubed * m * m);
@@ -614,8 +616,7 @@ impl AirySeries {
     #[inline(always)]
     fn past_third(&self, bin: &PhaseBin, cheap: (f64, f64, f64), memo: &mut Antiderivatives) -> f64 {
         let (third_re, third_im, m) = cheap;
-        let g =
-            hat_mean_past_third(self.q, Some(self.ln_q), &self.bounds, bin, [third_re, third_im], m, memo);
+        let g = hat_mean_past_third(&self.g, bin, [third_re, third_im], m, memo);
         self.a0 + 2.0 * (self.b * g).re
     }
 }
@@ -725,8 +726,8 @@ enum CrossRegime {
     Constant([Complex64; 2]),
     Propagating {
         phase_per_nm: f64,
-        /// (q_s, q_p) of Eq. 6.
-        q: [Complex64; 2],
+        /// g(q_s) and g(q_p), q of Eq. 6.
+        g: [Geometric; 2],
         reflect: CrossSeries,
         transmit: CrossSeries,
     },
@@ -748,13 +749,6 @@ impl CrossSeries {
     fn at(&self, g: [Complex64; 2]) -> Complex64 {
         self.k0 + self.k_s * g[0] + (self.k_p * g[1]).conj()
     }
-}
-
-/// The mean of g = z / (1 - q z), z = e^{i delta}, over the sample's hat (Eq. T7): `hat_mean`,
-/// within TAYLOR_TOLERANCE of the closed form.
-fn harmonic_bin_average(q: Complex64, bin: &PhaseBin) -> Complex64 {
-    let q_abs = q.norm();
-    hat_mean(q, q_abs, None, &HatBounds::new(q_abs, 1.0), bin, &mut Antiderivatives::default())
 }
 
 impl FilmStack {
@@ -806,7 +800,10 @@ impl FilmStack {
                 // t = tau e^{i delta / 2} / (1 - q z): the common phase cancels in t_s conj(t_p).
                 let k0 = tau[0] * tau[1].conj() * gain / den;
                 let transmit = CrossSeries { k0, k_s: k0 * q[0], k_p: k0.conj() * q[1] };
-                CrossRegime::Propagating { phase_per_nm: 4.0 * PI * eta_2 * cos_2.re, q, reflect, transmit }
+                // The mean of each g over a sample's hat (Eq. T7) is `hat_mean`'s, within
+                // TAYLOR_TOLERANCE of the closed form.
+                let g = q.map(|q| Geometric::new(q, 1.0));
+                CrossRegime::Propagating { phase_per_nm: 4.0 * PI * eta_2 * cos_2.re, g, reflect, transmit }
             } else {
                 CrossRegime::Evanescent { decay_per_nm: 4.0 * PI * eta_2 * cos_2.im, r12, r23, tau, gain }
             }
@@ -824,9 +821,9 @@ impl FilmCrossTerms {
         }
         match self.regime {
             CrossRegime::Constant(terms) => terms,
-            CrossRegime::Propagating { phase_per_nm, q, reflect, transmit } => {
+            CrossRegime::Propagating { phase_per_nm, g, reflect, transmit } => {
                 let bin = PhaseBin::new(phase_per_nm * d_nm, lambda_nm, bin_nm);
-                let g = q.map(|q| harmonic_bin_average(q, &bin));
+                let g = g.map(|g| hat_mean(&g, &bin, &mut Antiderivatives::default()));
                 [reflect.at(g), transmit.at(g)]
             }
             CrossRegime::Evanescent { decay_per_nm, r12, r23, tau, gain } => {
@@ -975,11 +972,11 @@ mod tests {
                 let Some((_, s, p)) = stack.at(cos).propagating() else { continue };
                 for a in [s, p] {
                     for _ in 0..40 {
-                        let bin = random_bin(&mut rng, a.q, -2.0..0.5);
+                        let bin = random_bin(&mut rng, a.g.q, -2.0..0.5);
                         let want = hat_quadrature(&bin, 4000, |d| {
-                            Complex64::from_polar(1.0, d) / (1.0 - a.q * Complex64::from_polar(1.0, d))
+                            Complex64::from_polar(1.0, d) / (1.0 - a.g.q * Complex64::from_polar(1.0, d))
                         });
-                        let got = hat_mean_closed(a.q, None, &bin, &mut Antiderivatives::default());
+                        let got = hat_mean_closed(a.g.q, a.g.ln_q, &bin, &mut Antiderivatives::default());
                         worst = worst.max((got - want).norm());
                         assert!(
                             (got - want).norm() < 1e-9,
@@ -1005,12 +1002,12 @@ mod tests {
                 let Some((_, s, p)) = stack.at(cos).propagating() else { continue };
                 for a in [s, p] {
                     for _ in 0..5000 {
-                        let bin = random_bin(&mut rng, a.q, -2.0..0.6f64.log10());
+                        let bin = random_bin(&mut rng, a.g.q, -2.0..0.6f64.log10());
                         let memo = &mut Antiderivatives::default();
-                        let Some(pole) = hat_mean_near_pole(a.q, a.q.ln(), &bin, memo) else { continue };
-                        let dilogarithm = hat_mean_dilogarithm(a.q, &bin, memo);
+                        let Some(pole) = hat_mean_near_pole(a.g.q, a.g.ln_q, &bin, memo) else { continue };
+                        let dilogarithm = hat_mean_dilogarithm(a.g.q, &bin, memo);
                         // What the form leaves out is bounded for q g (Eq. 8a).
-                        let error = (pole - dilogarithm).norm() * a.q_abs;
+                        let error = (pole - dilogarithm).norm() * a.g.q_abs;
                         taken += 1;
                         worst = worst.max(error);
                         assert!(error < 1e-9, "{stack:?} cos {cos} {bin:?}: {pole} against {dilogarithm}");
@@ -1098,14 +1095,14 @@ mod tests {
                 let Some((_, s, p)) = stack.at(cos).propagating() else { continue };
                 for a in [s, p] {
                     for _ in 0..20_000 {
-                        let bin = random_bin(&mut rng, a.q, -4.0..0.5);
-                        let exact = a.a0 + 2.0 * (a.b * hat_mean_reference(a.q, &bin)).re;
+                        let bin = random_bin(&mut rng, a.g.q, -4.0..0.5);
+                        let exact = a.a0 + 2.0 * (a.b * hat_mean_reference(a.g.q, &bin)).re;
                         let error = (a.bin_average(&bin) - exact).abs();
                         assert!(error <= TAYLOR_TOLERANCE, "{stack:?} cos {cos} {bin:?}: {error}");
                         let phi = bin.phase_nm;
                         let [_, m2, _, m4, e6] = bin.hat.moments;
-                        let m = (1.0 - a.q * bin.z).norm() - a.q_abs * phi * bin.hat.above;
-                        let [b_1, b_3, b_5] = a.bounds.0;
+                        let m = (1.0 - a.g.q * bin.z).norm() - a.g.q_abs * phi * bin.hat.above;
+                        let [b_1, b_3, b_5] = a.g.bounds.0;
                         let form = if m > 0.0 && b_1 * phi.powi(2) * m2 <= m.powi(3) {
                             0
                         } else if m > 0.0 && b_3 * phi.powi(4) * m4 <= m.powi(5) {
