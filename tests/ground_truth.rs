@@ -9,7 +9,7 @@ use thinfilm_render::film::FilmMethod;
 use thinfilm_render::frame::Aov;
 use thinfilm_render::frame::Frame;
 use thinfilm_render::gpu::GpuRenderer;
-use thinfilm_render::ground_truth::{GroundTruth, Radiance};
+use thinfilm_render::ground_truth::{GroundTruth, Polarisation, Radiance};
 use thinfilm_render::image_error::{first_crossing_cos, image_error, Grid, ImageError};
 use thinfilm_render::image_scenes::{image_scenes, uniform_bubble, ImageScene};
 use thinfilm_render::prepare::{Prepared, Settings};
@@ -242,7 +242,8 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
 /// at 2.474, `where_the_lut_path_error_comes_from`). The overlapping bubbles' interior comes
 /// down to 1.180 with onward reflections (Eq. M6, off by default for its frame time:
 /// `onward_reflections_bring_overlapping_bubbles_closer_to_the_truth`); what is left there is
-/// most likely the w_U that Eq. M2 drops where the plane of incidence turns between bubbles.
+/// the w_U that Eq. M2 drops where the plane of incidence turns between bubbles
+/// (`what_is_left_between_bubbles_is_the_w_u_of_turning_planes`).
 const LUT_PATH_ERROR: [(f64, f64, f64); 5] =
     [(1.05, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (2.65, 2.0, 0.005)];
 
@@ -424,7 +425,8 @@ fn two_reflections_at_brewster_angle_follow_malus_law() {
             ..GroundTruth::for_prepared(&prepared, 0.0).unwrap()
         };
         let got = truth.trace(DVec3::ZERO, dir).radiance;
-        let unpolarised = GroundTruth { polarised: false, ..truth }.trace(DVec3::ZERO, dir).radiance;
+        let unpolarised =
+            GroundTruth { polarisation: Polarisation::Averaged, ..truth }.trace(DVec3::ZERO, dir).radiance;
         let stack = FilmStack::SOAP_BUBBLE;
         let (film_a, film_b) = (stack.at(cos_a), stack.at(cos_b));
         let (mut want, mut want_unpolarised) = (DVec3::ZERO, DVec3::ZERO);
@@ -552,4 +554,43 @@ fn onward_reflections_bring_overlapping_bubbles_closer_to_the_truth() {
         let twins = image_error(&gpu, &cpu, classes, 1.0, Primaries::Rec709);
         assert!(twins.interior.p99 <= 0.1 && twins.rim.p99 <= 0.1, "{}: {twins:?}", scene.name);
     }
+}
+
+/// What is left between bubbles once onward reflections are followed is the w_U (and w_V) that
+/// the real-time path drops where the plane of incidence turns (Eq. M2): against a truth that
+/// drops them too (`Polarisation::SAndP`) and is otherwise whole, the overlapping bubbles' interior
+/// p99 measured 0.951 (rim 1.007, bias -0.01%), against 1.180 from the whole truth; without onward
+/// reflections 1.898 against 2.615. So a real-time path that carried them as well would meet the
+/// interior aim (1.0) there. The bounds leave room for the twins' rounding.
+#[test]
+fn what_is_left_between_bubbles_is_the_w_u_of_turning_planes() {
+    let onward =
+        image_settings(FilmMethod::Lut, Transport { onward_reflections: true, ..Transport::DEFAULT });
+    let scenes = image_scenes();
+    let (scene, (truth, classes)) =
+        scenes.iter().zip(truths()).find(|(s, _)| s.scene.bubbles.len() > 1).expect("a scene of two bubbles");
+    let prepared = scene.prepare(&image_settings(FilmMethod::Spectral(None), Transport::DEFAULT)).unwrap();
+    let s_and_p = GroundTruth {
+        polarisation: Polarisation::SAndP,
+        ..GroundTruth::for_prepared(&prepared, 0.0).unwrap()
+    }
+    .grid_frame(&prepared.view, 1, GRID);
+    let (default, _) = render(scene, &image_settings(FilmMethod::Lut, Transport::DEFAULT), Path::RealTimeCpu);
+    for (what, truth) in [("the truth", truth), ("the truth without w_U", &s_and_p)] {
+        let e = image_error(&default, truth, classes, 1.0, Primaries::Rec709);
+        eprintln!("{}", row(&format!("{} | lut, CPU, default, against {what}", scene.name), &e));
+    }
+    let (cpu, _) = render(scene, &onward, Path::RealTimeCpu);
+    let whole = image_error(&cpu, truth, classes, 1.0, Primaries::Rec709);
+    let without_turns = image_error(&cpu, &s_and_p, classes, 1.0, Primaries::Rec709);
+    eprintln!(
+        "{}",
+        row(&format!("{} | lut, CPU, onward reflections, against the truth", scene.name), &whole)
+    );
+    eprintln!(
+        "{}",
+        row(&format!("{} | the same, against the truth without w_U", scene.name), &without_turns)
+    );
+    assert!(without_turns.interior.p99 <= 1.0 && without_turns.rim.p99 <= 2.0, "{without_turns:?}");
+    assert!(without_turns.interior.p99 < whole.interior.p99 - 0.15, "{without_turns:?} against {whole:?}");
 }

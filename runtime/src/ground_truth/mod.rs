@@ -63,9 +63,22 @@ pub struct GroundTruth<'a> {
     pub spectrum: &'a Spectrum,
     pub time: f32,
     pub radiance: Radiance<'a>,
-    /// s and p carried apart (true, the ground truth). False averages them at every crossing,
-    /// as the real-time path does: a diagnostic, to measure what polarisation alone accounts for.
-    pub polarised: bool,
+    /// How much of the polarisation is carried: all of it (`Stokes`, the ground truth), or less,
+    /// as a diagnostic that measures what the rest accounts for.
+    pub polarisation: Polarisation,
+}
+
+/// What the ground truth carries of the light's polarisation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Polarisation {
+    /// The whole Stokes row (Eq. T1-T5): the ground truth.
+    Stokes,
+    /// w_U and w_V dropped where the plane of incidence turns (Eq. T2 without the w_U it gains):
+    /// s and p light apart and nothing more, as the real-time path carries them (runtime/MODEL.md,
+    /// Eq. M2).
+    SAndP,
+    /// s and p averaged at every crossing, as the first real-time model did.
+    Averaged,
 }
 
 /// One traced ray.
@@ -103,7 +116,7 @@ impl<'a> GroundTruth<'a> {
             spectrum,
             time,
             radiance: Radiance::Map(&prepared.env),
-            polarised: true,
+            polarisation: Polarisation::Stokes,
         })
     }
 
@@ -183,7 +196,14 @@ impl<'a> GroundTruth<'a> {
         let s = part.dir.cross(normal);
         let s = if s.length() > 1e-9 { s.normalize() } else { part.frame };
         let rotation = Rotation::between(part.frame, s, -part.dir);
-        let rows: Vec<Row> = part.rows.iter().map(|w| rotation.apply(w)).collect();
+        let rows: Vec<Row> = part
+            .rows
+            .iter()
+            .map(|w| match (rotation.apply(w), self.polarisation) {
+                ([w_i, w_q, ..], Polarisation::SAndP) => [w_i, w_q, 0.0, 0.0],
+                (w, _) => w,
+            })
+            .collect();
         let stack = &self.stacks[bubble.film_layer as usize];
         let film = stack.at(cos_theta);
         // The cross terms act only on w_U and w_V, which stay 0 while a path keeps to one plane
@@ -193,7 +213,10 @@ impl<'a> GroundTruth<'a> {
             (Vec::with_capacity(rows.len()), Vec::with_capacity(rows.len()));
         for (sample, w) in self.spectrum.samples.iter().zip(&rows) {
             let r = film.reflectance(d_nm, sample.lambda_nm, sample.bin_nm);
-            let r = if self.polarised { r } else { Polarised { s: r.unpolarised(), p: r.unpolarised() } };
+            let r = match self.polarisation {
+                Polarisation::Averaged => Polarised { s: r.unpolarised(), p: r.unpolarised() },
+                Polarisation::Stokes | Polarisation::SAndP => r,
+            };
             let [r_cross, t_cross] =
                 cross.map_or([Complex64::ZERO; 2], |c| c.at(d_nm, sample.lambda_nm, sample.bin_nm));
             reflected.push(Diattenuator::new(r.s, r.p, r_cross).apply(w));
