@@ -29,6 +29,9 @@ override OUTPUT_WORDS: u32 = 2u;
 // reflected ray is reflected again at the first film it meets (runtime/MODEL.md Eq. M4); the
 // defaults are `Transport::DEFAULT`'s.
 override POLARISED: bool = true;
+// With POLARISED, whether the diagonal linear polarisation (w_U) that a turn of the plane of
+// incidence between bubbles gives is carried to the next film (runtime/MODEL.md Eq. M2).
+override DIAGONAL: bool = true;
 override REFLECTED_BOUNCES: u32 = 6u;
 // Whether what is left inside a bubble after the last bounce leaves along the rest of its chord
 // series (runtime/MODEL.md Eq. M5) rather than whole in its last direction.
@@ -200,28 +203,52 @@ fn film_reflectance(b: Bubble, d_nm: f32, cos_theta: f32) -> FilmReflectance {
 }
 
 // Twin of `polarisation::Weight`: how much the camera sees of s and of p light arriving along a
-// ray, in the frame whose s axis is `s_axis` (zero: none yet).
+// ray, and of its diagonal linear polarisation, in the frame whose s axis is `s_axis` (zero: none
+// yet).
 struct Weight {
     s: vec3<f32>,
     p: vec3<f32>,
+    u: vec3<f32>,
     s_axis: vec3<f32>,
 }
 
 // Twin of `Weight::DETECTOR`.
 fn detector_weight() -> Weight {
-    return Weight(vec3<f32>(1.0), vec3<f32>(1.0), vec3<f32>(0.0));
+    return Weight(vec3<f32>(1.0), vec3<f32>(1.0), vec3<f32>(0.0), vec3<f32>(0.0));
 }
 
-// Twin of `Weight::turned` (Eq. M2).
-fn weight_turned(w: Weight, s_axis: vec3<f32>) -> Weight {
+// Twin of `Weight::turned` (Eq. M2): (w_Q, w_U) turned by 2 phi, for light travelling along -dir.
+fn weight_turned(w: Weight, s_axis: vec3<f32>, dir: vec3<f32>, diagonal: bool) -> Weight {
     if all(s_axis == vec3<f32>(0.0)) {
         return w;
     }
     let cos_phi = dot(w.s_axis, s_axis);
-    let cos_2phi = 2.0 * cos_phi * cos_phi - 1.0;
+    let sin_phi = dot(w.s_axis, cross(s_axis, dir));
+    let cos_2phi = cos_phi * cos_phi - sin_phi * sin_phi;
+    let sin_2phi = 2.0 * cos_phi * sin_phi;
     let i = 0.5 * (w.s + w.p);
-    let q = 0.5 * (w.s - w.p) * cos_2phi;
-    return Weight(i + q, i - q, s_axis);
+    let q0 = 0.5 * (w.s - w.p);
+    let q = q0 * cos_2phi - w.u * sin_2phi;
+    let u = select(vec3<f32>(0.0), q0 * sin_2phi + w.u * cos_2phi, diagonal);
+    return Weight(i + q, i - q, u, s_axis);
+}
+
+// Twin of `polarisation::Diattenuation`: what a crossing passes of s, of p and of w_U.
+struct Diattenuation {
+    s: vec3<f32>,
+    p: vec3<f32>,
+    x: vec3<f32>,
+}
+
+// Twin of `Weight::times`.
+fn weight_times(w: Weight, f: Diattenuation) -> Weight {
+    return Weight(w.s * f.s, w.p * f.p, w.u * f.x, w.s_axis);
+}
+
+// Twin of `polarisation::diagonal_sign`: the sign of a film's r_s conj(r_p) with no retardance,
+// -1 nearer normal incidence than Brewster's angle, +1 beyond.
+fn diagonal_sign(cos_theta: f32, film_ior: f32) -> f32 {
+    return select(1.0, -1.0, cos_theta * cos_theta * (1.0 + film_ior * film_ior) > 1.0);
 }
 
 // Twin of `Weight::of` (Eq. M3).
@@ -234,10 +261,12 @@ const S_AXIS_MIN: f32 = 1e-6;
 
 struct Shaded {
     point: vec3<f32>,
+    dir: vec3<f32>,
     reflected: vec3<f32>,
     thickness_nm: f32,
     reflectance: FilmReflectance,
     s_axis: vec3<f32>,
+    diagonal_sign: f32,
     spread_gain: f32,
 }
 
@@ -264,7 +293,8 @@ fn shade_crossing(origin: vec3<f32>, dir: vec3<f32>, hit: Crossing, footprint: f
     if length(s_axis) > S_AXIS_MIN {
         unit_s_axis = normalize(s_axis);
     }
-    return Shaded(point, reflected, d_nm, reflectance, unit_s_axis, 2.0 * footprint / b.radius);
+    return Shaded(point, dir, reflected, d_nm, reflectance, unit_s_axis, diagonal_sign(cos_theta, b.film_ior),
+        2.0 * footprint / b.radius);
 }
 
 // Twin of `Shaded::capped`.
@@ -280,10 +310,13 @@ struct Split {
 // Twin of `Shaded::split`: a channel's reflectance above 1 (near grazing incidence) is capped at 1,
 // so that no crossing passes a negative share of it and a chord series R^k dies out.
 fn split_weight(s: Shaded, w: Weight) -> Split {
-    let t = weight_turned(w, s.s_axis);
+    let turned = weight_turned(w, s.s_axis, s.dir, POLARISED && DIAGONAL);
     let r = capped_reflectance(s);
-    return Split(Weight(t.s * r.s, t.p * r.p, t.s_axis),
-        Weight(t.s * (vec3<f32>(1.0) - r.s), t.p * (vec3<f32>(1.0) - r.p), t.s_axis));
+    let t = FilmReflectance(vec3<f32>(1.0) - r.s, vec3<f32>(1.0) - r.p);
+    // Twin of `Diattenuation::reflected_and_passed`.
+    let x_r = s.diagonal_sign * sqrt(max(r.s * r.p, vec3<f32>(0.0)));
+    let x_t = sqrt(max(t.s * t.p, vec3<f32>(0.0)));
+    return Split(weight_times(turned, Diattenuation(r.s, r.p, x_r)), weight_times(turned, Diattenuation(t.s, t.p, x_t)));
 }
 
 // Twin of `self_offset`.
@@ -447,13 +480,16 @@ fn chord_rest(origin: vec3<f32>, dir: vec3<f32>, start_spread: f32, b: u32, r: F
     var spread = start_spread;
     var w = weight;
     var radiance = vec3<f32>(0.0);
+    // The exits reach the environment alone, which reads no w_U (Eq. M3): it is not carried.
+    let rest_passed = Diattenuation(vec3<f32>(1.0) - r.s, vec3<f32>(1.0) - r.p, vec3<f32>(0.0));
+    let rest_reflected = Diattenuation(r.s, r.p, vec3<f32>(0.0));
     for (var k = 0u; k < CHORD_EXITS; k++) {
         if weight_largest(w) < REFLECTED_CUT {
             return radiance + weight_of(w, env_lookup(exit, spread));
         }
-        let passed = Weight(w.s * (vec3<f32>(1.0) - r.s), w.p * (vec3<f32>(1.0) - r.p), w.s_axis);
+        let passed = weight_times(w, rest_passed);
         radiance += weight_of(passed, env_lookup(exit, spread));
-        w = Weight(w.s * r.s, w.p * r.p, w.s_axis);
+        w = weight_times(w, rest_reflected);
         turn = vec2<f32>(turn.x * cos_alpha - turn.y * sin_alpha, turn.x * sin_alpha + turn.y * cos_alpha);
         exit = dir * turn.x + across * turn.y;
         spread *= widening;

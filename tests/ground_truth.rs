@@ -12,6 +12,7 @@ use thinfilm_render::gpu::GpuRenderer;
 use thinfilm_render::ground_truth::{GroundTruth, Polarisation, Radiance};
 use thinfilm_render::image_error::{first_crossing_cos, image_error, Grid, ImageError};
 use thinfilm_render::image_scenes::{image_scenes, uniform_bubble, ImageScene};
+use thinfilm_render::polarisation::{diagonal_sign, Diattenuation};
 use thinfilm_render::prepare::{Prepared, Settings};
 use thinfilm_render::render::render_realtime_cpu_at;
 use thinfilm_render::scene::Scene;
@@ -236,16 +237,14 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
 /// order): interior p99, rim p99 and |luminance bias|. The aims (interior 1.0, rim 2.0, bias
 /// 0.5%) where they are met; where not, the measured value with a margin for the twins' rounding
 /// (they differ by p99 <= 0.07), so that a change that makes it worse fails: the two-tone sky's
-/// interior (measured 1.014) and the overlapping bubbles' interior (2.615). The film is the
-/// exact film's to 0.04 there, s and p are apart, and more bounces leave both within 0.05 (the
-/// rest of each chord series, Eq. M5, follows the rim's bounces: without it the two-tone rim was
-/// at 2.474, `where_the_lut_path_error_comes_from`). The overlapping bubbles' interior comes
-/// down to 1.180 with onward reflections (Eq. M6, off by default for its frame time:
-/// `onward_reflections_bring_overlapping_bubbles_closer_to_the_truth`); what is left there is
-/// the w_U that Eq. M2 drops where the plane of incidence turns between bubbles
-/// (`what_is_left_between_bubbles_is_the_w_u_of_turning_planes`).
+/// interior (measured 1.014) and the overlapping bubbles' interior (2.125 CPU, 2.092 GPU). The
+/// film is the exact film's to 0.04 there, s and p are apart, and more bounces leave both within
+/// 0.05 (the rest of each chord series, Eq. M5, follows the rim's bounces: without it the two-tone
+/// rim was at 2.474, `where_the_lut_path_error_comes_from`). The overlapping bubbles' interior
+/// comes down to 0.947 with onward reflections (Eq. M6, off by default for its frame time:
+/// `onward_reflections_bring_overlapping_bubbles_closer_to_the_truth`).
 const LUT_PATH_ERROR: [(f64, f64, f64); 5] =
-    [(1.05, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (2.65, 2.0, 0.005)];
+    [(1.05, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (2.2, 2.0, 0.005)];
 
 #[test]
 fn the_lut_path_against_the_truth() {
@@ -521,9 +520,9 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
 /// over the overlapping bubbles the reflections of the films that the light passed at a bounce
 /// crosses on its way on are followed instead of read from the environment, on both twins. In one
 /// bubble a ray that leaves its film meets no other, so the other scenes do not change at all.
-/// Measured interior / rim p99: 2.615 / 1.957 without, 1.180 / 1.007 with (a build with
-/// ONWARD_RAYS at 4 gave 1.487 / 1.007, at 32 the same as 8). The bound leaves room for the twins'
-/// rounding.
+/// Measured interior / rim p99: 2.125 / 1.957 without, 0.947 / 1.007 with, on both twins: the
+/// interior and rim aims (with w_U dropped, Eq. M2, 2.615 and 1.180; then a build with ONWARD_RAYS
+/// at 4 gave 1.487 / 1.007, at 32 the same as 8).
 #[test]
 fn onward_reflections_bring_overlapping_bubbles_closer_to_the_truth() {
     let onward =
@@ -546,7 +545,7 @@ fn onward_reflections_bring_overlapping_bubbles_closer_to_the_truth() {
             let e = image_error(frame, truth, classes, 1.0, Primaries::Rec709);
             eprintln!("{}", row(&format!("{} | {path}", scene.name), &e));
             assert!(
-                e.interior.p99 <= 1.25 && e.rim.p99 <= 2.0 && e.luminance_bias.abs() <= 0.005,
+                e.interior.p99 <= 1.0 && e.rim.p99 <= 2.0 && e.luminance_bias.abs() <= 0.005,
                 "{path}: {e:?}"
             );
             assert!(e.interior.p99 < 0.5 * before.interior.p99, "{path}: {e:?} against {before:?}");
@@ -556,41 +555,88 @@ fn onward_reflections_bring_overlapping_bubbles_closer_to_the_truth() {
     }
 }
 
-/// What is left between bubbles once onward reflections are followed is the w_U (and w_V) that
-/// the real-time path drops where the plane of incidence turns (Eq. M2): against a truth that
-/// drops them too (`Polarisation::SAndP`) and is otherwise whole, the overlapping bubbles' interior
-/// p99 measured 0.951 (rim 1.007, bias -0.01%), against 1.180 from the whole truth; without onward
-/// reflections 1.898 against 2.615. So a real-time path that carried them as well would meet the
-/// interior aim (1.0) there. The bounds leave room for the twins' rounding.
+/// Where the plane of incidence turns between bubbles, light gains a diagonal linear polarisation
+/// (w_U), which the next turn turns back into w_Q and the next film into intensity. The real-time
+/// path carries it (Eq. M2) with the films' cross terms taken without retardance; dropped, it was
+/// what was left of the overlapping bubbles' interior once onward reflections are followed.
+/// Measured interior p99 with onward reflections: 1.180 without w_U against the truth, 0.951
+/// against a truth that drops it too (`Polarisation::SAndP`), 0.947 with it against the truth;
+/// without onward reflections 2.615 and 2.125. The truth with the real-time path's cross terms
+/// (`Polarisation::NoRetardance`) is within p99 0.001 of itself there. The bounds leave room for
+/// the twins' rounding.
 #[test]
-fn what_is_left_between_bubbles_is_the_w_u_of_turning_planes() {
-    let onward =
-        image_settings(FilmMethod::Lut, Transport { onward_reflections: true, ..Transport::DEFAULT });
+fn carrying_the_diagonal_polarisation_brings_overlapping_bubbles_to_the_truth() {
     let scenes = image_scenes();
     let (scene, (truth, classes)) =
         scenes.iter().zip(truths()).find(|(s, _)| s.scene.bubbles.len() > 1).expect("a scene of two bubbles");
     let prepared = scene.prepare(&image_settings(FilmMethod::Spectral(None), Transport::DEFAULT)).unwrap();
-    let s_and_p = GroundTruth {
-        polarisation: Polarisation::SAndP,
-        ..GroundTruth::for_prepared(&prepared, 0.0).unwrap()
+    let truth_with = |polarisation| {
+        GroundTruth { polarisation, ..GroundTruth::for_prepared(&prepared, 0.0).unwrap() }.grid_frame(
+            &prepared.view,
+            1,
+            GRID,
+        )
+    };
+    let (s_and_p, no_retardance) = (truth_with(Polarisation::SAndP), truth_with(Polarisation::NoRetardance));
+    let against = |frame: &Frame, truth: &Frame, what: &str| {
+        let e = image_error(frame, truth, classes, 1.0, Primaries::Rec709);
+        eprintln!("{}", row(&format!("{} | {what}", scene.name), &e));
+        e
+    };
+    let cross_terms = against(&no_retardance, truth, "the truth with no retardance, against the truth");
+    assert!(cross_terms.interior.p99 <= 0.05 && cross_terms.rim.p99 <= 0.05, "{cross_terms:?}");
+    let lut = |onward_reflections, diagonal| {
+        let transport = Transport { onward_reflections, diagonal, ..Transport::DEFAULT };
+        render(scene, &image_settings(FilmMethod::Lut, transport), Path::RealTimeCpu).0
+    };
+    for onward in [false, true] {
+        let (with, without) = (lut(onward, true), lut(onward, false));
+        let name = if onward { "onward reflections" } else { "default" };
+        let e_without = against(&without, truth, &format!("lut, CPU, {name}, no w_U, against the truth"));
+        let e_dropped =
+            against(&without, &s_and_p, &format!("lut, CPU, {name}, no w_U, against the truth without w_U"));
+        let e_with = against(&with, truth, &format!("lut, CPU, {name}, with w_U, against the truth"));
+        assert!(e_with.interior.p99 < e_without.interior.p99 - 0.15, "{e_with:?} against {e_without:?}");
+        assert!(
+            e_dropped.interior.p99 < e_without.interior.p99 - 0.15,
+            "{e_dropped:?} against {e_without:?}"
+        );
+        if onward {
+            assert!(e_with.interior.p99 <= 1.0 && e_with.rim.p99 <= 2.0, "{e_with:?}");
+        }
     }
-    .grid_frame(&prepared.view, 1, GRID);
-    let (default, _) = render(scene, &image_settings(FilmMethod::Lut, Transport::DEFAULT), Path::RealTimeCpu);
-    for (what, truth) in [("the truth", truth), ("the truth without w_U", &s_and_p)] {
-        let e = image_error(&default, truth, classes, 1.0, Primaries::Rec709);
-        eprintln!("{}", row(&format!("{} | lut, CPU, default, against {what}", scene.name), &e));
+}
+
+/// The real-time path's cross terms (Eq. M2: x = -+sqrt(R_s R_p) reflected, sqrt(T_s T_p)
+/// passed, from the RGB of R_s and R_p) against the colour of the films' own (the real part of
+/// each wavelength's hat mean of r_s conj(r_p) and of the scaled t_s conj(t_p), TRANSPORT.md
+/// Eq. T6), over d = 0-2000 nm and cos = 0.02-1: the larger of the two differences in any channel
+/// at each point. Measured: median 0.005, p90 0.019, p99 0.15, max 0.35; the largest are in the
+/// out-of-gamut red of films near 300 and 1000 nm at cos 0.3 and below, and near grazing
+/// incidence, where the films' retardance is largest.
+#[test]
+fn the_real_time_cross_terms_are_close_to_the_films_own() {
+    let spectrum = thinfilm_bake::Spectrum::reference(thinfilm_bake::Illuminant::D65);
+    let stack = FilmStack::SOAP_BUBBLE;
+    let mut differences = Vec::new();
+    for d_nm in (0..=2000).step_by(20).map(f64::from) {
+        for cos_theta in (1..=50).map(|i| i as f64 / 50.0) {
+            let (film, cross) = (stack.at(cos_theta), stack.cross_terms_at(cos_theta));
+            let (mut r_cross, mut t_cross) = (DVec3::ZERO, DVec3::ZERO);
+            for s in &spectrum.samples {
+                let [r, t] = cross.at(d_nm, s.lambda_nm, s.bin_nm);
+                (r_cross, t_cross) = (r_cross + s.rgb_weight * r.re, t_cross + s.rgb_weight * t.re);
+            }
+            let rgb = spectrum.film_rgb_polarised_at(&film, d_nm).map(|c| c.as_vec3());
+            let sign = diagonal_sign(cos_theta as f32, stack.eta_film as f32);
+            let (reflected, passed) = Diattenuation::reflected_and_passed(rgb, sign);
+            let difference =
+                (reflected.x.as_dvec3() - r_cross).abs().max((passed.x.as_dvec3() - t_cross).abs());
+            differences.push(difference.max_element());
+        }
     }
-    let (cpu, _) = render(scene, &onward, Path::RealTimeCpu);
-    let whole = image_error(&cpu, truth, classes, 1.0, Primaries::Rec709);
-    let without_turns = image_error(&cpu, &s_and_p, classes, 1.0, Primaries::Rec709);
-    eprintln!(
-        "{}",
-        row(&format!("{} | lut, CPU, onward reflections, against the truth", scene.name), &whole)
-    );
-    eprintln!(
-        "{}",
-        row(&format!("{} | the same, against the truth without w_U", scene.name), &without_turns)
-    );
-    assert!(without_turns.interior.p99 <= 1.0 && without_turns.rim.p99 <= 2.0, "{without_turns:?}");
-    assert!(without_turns.interior.p99 < whole.interior.p99 - 0.15, "{without_turns:?} against {whole:?}");
+    differences.sort_by(f64::total_cmp);
+    let at = |q: f64| differences[((differences.len() - 1) as f64 * q) as usize];
+    eprintln!("median {:.4}, p90 {:.4}, p99 {:.4}, max {:.4}", at(0.5), at(0.9), at(0.99), at(1.0));
+    assert!(at(0.5) <= 0.01 && at(0.9) <= 0.03, "{:?}", [at(0.5), at(0.9), at(0.99)]);
 }

@@ -113,6 +113,11 @@ struct Args {
     /// apart (the first real-time model; for comparison and timing).
     #[arg(long)]
     unpolarised: bool,
+    /// Real-time path: drop the diagonal linear polarisation that light gains where its plane of
+    /// incidence turns between bubbles, instead of carrying it to the next film (for comparison
+    /// and timing; runtime/MODEL.md Eq. M2).
+    #[arg(long)]
+    no_diagonal: bool,
     /// Real-time path: how many times a reflected ray is reflected again at the first film it
     /// meets (inside a bubble: its internal bounces) before the rest leaves whole; 1 is the
     /// first real-time model (runtime/MODEL.md §10).
@@ -174,6 +179,7 @@ pub fn run() -> Result<()> {
         env_primaries: args.env_primaries,
         transport: Transport {
             polarised: !args.unpolarised,
+            diagonal: !args.no_diagonal,
             reflected_bounces: args.reflected_bounces,
             chord_rest: !args.no_chord_rest,
             onward_reflections: args.onward_reflections,

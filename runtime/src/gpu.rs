@@ -280,6 +280,7 @@ pub fn shader_constants(prepared: &Prepared) -> Vec<(&'static str, f64)> {
         ("FILM_METHOD", prepared.film.code() as f64),
         ("REFLECTION_TESTS", prepared.reflection_tests as u8 as f64),
         ("POLARISED", prepared.transport.polarised as u8 as f64),
+        ("DIAGONAL", prepared.transport.diagonal as u8 as f64),
         ("REFLECTED_BOUNCES", prepared.transport.reflected_bounces as f64),
         ("CHORD_REST", prepared.transport.chord_rest as u8 as f64),
         ("ONWARD_REFLECTIONS", prepared.transport.onward_reflections as u8 as f64),

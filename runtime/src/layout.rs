@@ -203,6 +203,7 @@ mod tests {
         assert_eq!(literal("MAX_CROSSINGS"), Literal::U32(MAX_CROSSINGS));
         assert_eq!(literal("REFLECTED_CUT"), Literal::F32(REFLECTED_CUT));
         assert_eq!(literal("POLARISED"), Literal::Bool(Transport::DEFAULT.polarised));
+        assert_eq!(literal("DIAGONAL"), Literal::Bool(Transport::DEFAULT.diagonal));
         assert_eq!(literal("REFLECTED_BOUNCES"), Literal::U32(Transport::DEFAULT.reflected_bounces));
         assert_eq!(literal("CHORD_REST"), Literal::Bool(Transport::DEFAULT.chord_rest));
         assert_eq!(literal("CHORD_EXITS"), Literal::U32(crate::trace::CHORD_EXITS));

@@ -10,7 +10,7 @@ use crate::film::FilmShading;
 use crate::frame::Aov;
 use crate::layout::BubbleData;
 use crate::noise::{thickness_nm, NoiseFilm};
-use crate::polarisation::Weight;
+use crate::polarisation::{diagonal_sign, Diattenuation, Weight};
 use glam::Vec3;
 use thinfilm_bake::Polarised;
 
@@ -39,12 +39,15 @@ pub const MAX_REFLECTED_BOUNCES: u32 = 16;
 pub const REFLECTED_CUT: f32 = 1e-3;
 
 /// The real-time path's shortcuts that can be turned off (runtime/MODEL.md §10); each is a
-/// pipeline constant on the GPU (`POLARISED`, `REFLECTED_BOUNCES`, `CHORD_REST`,
+/// pipeline constant on the GPU (`POLARISED`, `DIAGONAL`, `REFLECTED_BOUNCES`, `CHORD_REST`,
 /// `ONWARD_REFLECTIONS`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Transport {
     /// s and p carried apart along each ray (Eq. M1-M3); false averages them at every crossing.
     pub polarised: bool,
+    /// With `polarised`, the diagonal linear polarisation (w_U) that a turn of the plane of
+    /// incidence between bubbles moves light into is carried too (Eq. M2); false drops it.
+    pub diagonal: bool,
     /// How many times a reflected ray is reflected again at the first film it meets before what
     /// is left goes on as `chord_rest` says (Eq. M4).
     pub reflected_bounces: u32,
@@ -59,11 +62,21 @@ pub struct Transport {
 
 impl Transport {
     /// The one-bounce, unpolarised transport of the first real-time path.
-    pub const SIMPLE: Transport =
-        Transport { polarised: false, reflected_bounces: 1, chord_rest: false, onward_reflections: false };
+    pub const SIMPLE: Transport = Transport {
+        polarised: false,
+        diagonal: false,
+        reflected_bounces: 1,
+        chord_rest: false,
+        onward_reflections: false,
+    };
     /// What the renderer draws with unless told otherwise.
-    pub const DEFAULT: Transport =
-        Transport { polarised: true, reflected_bounces: 6, chord_rest: true, onward_reflections: false };
+    pub const DEFAULT: Transport = Transport {
+        polarised: true,
+        diagonal: true,
+        reflected_bounces: 6,
+        chord_rest: true,
+        onward_reflections: false,
+    };
 }
 
 /// Everything the tracer reads, for one frame.
@@ -84,11 +97,17 @@ pub struct Tracer<'a> {
 /// A film crossing, shaded.
 struct Shaded {
     point: Vec3,
+    /// The direction of the ray that met the film.
+    dir: Vec3,
     reflected: Vec3,
     thickness_nm: f32,
     reflectance: Polarised<Vec3>,
     /// The unit normal of the plane of incidence (zero at normal incidence).
     s_axis: Vec3,
+    /// The sign of the film's r_s conj(r_p) (`diagonal_sign`).
+    diagonal_sign: f32,
+    /// Whether w_U is carried (`Transport::diagonal`)
+    diagonal: bool,
     /// The reflected cone's half-width grows by this over a curved film (ray-cone widening).
     spread_gain: f32,
 }
@@ -100,9 +119,9 @@ impl Shaded {
     /// capped at 1 here, so that no crossing passes a negative share of a channel, and a chord
     /// series R^k inside a bubble dies out instead of growing (Eq. M2). Twin of `split_weight`.
     fn split(&self, w: Weight) -> (Weight, Weight) {
-        let w = w.turned(self.s_axis);
-        let r = self.capped();
-        (w.times(r), w.times(Polarised { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p }))
+        let w = w.turned(self.s_axis, self.dir, self.diagonal);
+        let (reflected, passed) = Diattenuation::reflected_and_passed(self.capped(), self.diagonal_sign);
+        (w.times(reflected), w.times(passed))
     }
 
     /// The reflected ray of weight `w` that leaves this crossing of `bubble`, met with footprint
@@ -195,10 +214,13 @@ impl Tracer<'_> {
         let s_axis = if s_axis.length() > S_AXIS_MIN { s_axis.normalize() } else { Vec3::ZERO };
         Shaded {
             point,
+            dir,
             reflected,
             thickness_nm: d_nm,
             reflectance,
             s_axis,
+            diagonal_sign: diagonal_sign(cos_theta, b.film_ior),
+            diagonal: self.transport.polarised && self.transport.diagonal,
             spread_gain: 2.0 * footprint / b.radius,
         }
     }
@@ -314,13 +336,16 @@ impl Tracer<'_> {
         let widening = 1.0 + 2.0 * t / bubble.radius;
         let (mut exit, mut turn, mut spread, mut w) = (dir, (1.0f32, 0.0f32), spread, w);
         let mut radiance = Vec3::ZERO;
+        // The exits reach the environment alone, which reads no w_U (Eq. M3): it is not carried.
+        let rest_passed = Diattenuation { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p, x: Vec3::ZERO };
+        let rest_reflected = Diattenuation { s: r.s, p: r.p, x: Vec3::ZERO };
         for _ in 0..CHORD_EXITS {
             if w.largest() < REFLECTED_CUT {
                 return radiance + w.of(self.env(exit, spread));
             }
-            let passed = w.times(Polarised { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p });
+            let passed = w.times(rest_passed);
             radiance += passed.of(self.env(exit, spread));
-            w = w.times(r);
+            w = w.times(rest_reflected);
             turn = (turn.0 * cos_alpha - turn.1 * sin_alpha, turn.0 * sin_alpha + turn.1 * cos_alpha);
             exit = dir * turn.0 + across * turn.1;
             spread *= widening;

@@ -65,11 +65,15 @@ impl ImageRow {
     }
 }
 
-/// "s and p apart, 3 bounces" (", rest whole" where what is left after the last bounce leaves
-/// whole, Eq. M5 off; ", onward reflections" with Eq. M6 on): how a transport is written in the
-/// tables.
+/// "s and p apart, 3 bounces" (", no diagonal" where the w_U of a turn is dropped, Eq. M2;
+/// ", rest whole" where what is left after the last bounce leaves whole, Eq. M5 off; ", onward
+/// reflections" with Eq. M6 on): how a transport is written in the tables.
 pub fn transport_name(t: Transport) -> String {
-    let sp = if t.polarised { "s and p apart" } else { "s and p averaged" };
+    let sp = match (t.polarised, t.diagonal) {
+        (true, true) => "s and p apart",
+        (true, false) => "s and p apart, no diagonal",
+        (false, _) => "s and p averaged",
+    };
     let plural = if t.reflected_bounces == 1 { "" } else { "s" };
     let rest = if t.chord_rest { "" } else { ", rest whole" };
     let onward = if t.onward_reflections { ", onward reflections" } else { "" };
@@ -78,7 +82,8 @@ pub fn transport_name(t: Transport) -> String {
 
 /// The built-in LUT (the one of `films` with no file) with each transport option other than the
 /// default, which `films` already has: the first real-time model, each of its shortcuts alone,
-/// fewer bounces and the most, and the onward reflections (Eq. M6) that the default leaves off.
+/// the w_U of a turn dropped, fewer bounces and the most, and the onward reflections (Eq. M6)
+/// that the default leaves off.
 pub fn transport_configs(films: &[Config]) -> Vec<Config> {
     let lut = films
         .iter()
@@ -88,6 +93,7 @@ pub fn transport_configs(films: &[Config]) -> Vec<Config> {
     [
         Transport::SIMPLE,
         Transport { polarised: false, ..default },
+        Transport { diagonal: false, ..default },
         Transport { reflected_bounces: 1, ..default },
         Transport { reflected_bounces: 3, ..default },
         Transport { chord_rest: false, ..default },
@@ -195,6 +201,7 @@ mod tests {
             [
                 Transport::SIMPLE,
                 Transport { polarised: false, ..default },
+                Transport { diagonal: false, ..default },
                 Transport { reflected_bounces: 1, ..default },
                 Transport { reflected_bounces: 3, ..default },
                 Transport { chord_rest: false, ..default },
@@ -205,7 +212,8 @@ mod tests {
         assert!(!transports.contains(&Transport::DEFAULT), "the default is a film method's row");
         assert!(options.iter().all(|c| c.film == FilmMethod::Lut && c.lut.is_none()));
         assert_eq!(options[0].name, "lut, s and p averaged, 1 bounce, rest whole");
-        assert_eq!(options[4].name, "lut, s and p apart, 6 bounces, rest whole");
-        assert_eq!(options[5].name, "lut, s and p apart, 6 bounces, onward reflections");
+        assert_eq!(options[2].name, "lut, s and p apart, no diagonal, 6 bounces");
+        assert_eq!(options[5].name, "lut, s and p apart, 6 bounces, rest whole");
+        assert_eq!(options[6].name, "lut, s and p apart, 6 bounces, onward reflections");
     }
 }

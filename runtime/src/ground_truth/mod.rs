@@ -18,6 +18,7 @@ use crate::frame::{Aov, Frame};
 use crate::image_error::Grid;
 use crate::layout::BubbleData;
 use crate::noise::{thickness_nm, NoiseFilm};
+use crate::polarisation::diagonal_sign;
 use crate::prepare::Prepared;
 use glam::DVec3;
 use num_complex::Complex64;
@@ -77,6 +78,10 @@ pub enum Polarisation {
     /// s and p light apart and nothing more, as the real-time path carries them (runtime/MODEL.md,
     /// Eq. M2).
     SAndP,
+    /// The films' cross terms (Eq. T4) taken as the real-time path takes them (runtime/MODEL.md,
+    /// Eq. M2): a conj(b) = +-sqrt(R_s R_p) on reflection and sqrt(T_s T_p) on transmission, the
+    /// film's retardance 0; everything else as `Stokes`.
+    NoRetardance,
     /// s and p averaged at every crossing, as the first real-time model did.
     Averaged,
 }
@@ -208,17 +213,26 @@ impl<'a> GroundTruth<'a> {
         let film = stack.at(cos_theta);
         // The cross terms act only on w_U and w_V, which stay 0 while a path keeps to one plane
         // of incidence (every path inside one bubble).
-        let cross = rows.iter().any(|w| w[2] != 0.0 || w[3] != 0.0).then(|| stack.cross_terms_at(cos_theta));
+        let turned = rows.iter().any(|w| w[2] != 0.0 || w[3] != 0.0);
+        let cross = (turned && self.polarisation != Polarisation::NoRetardance)
+            .then(|| stack.cross_terms_at(cos_theta));
+        let sign = diagonal_sign(cos_theta as f32, stack.eta_film as f32) as f64;
         let (mut reflected, mut transmitted) =
             (Vec::with_capacity(rows.len()), Vec::with_capacity(rows.len()));
         for (sample, w) in self.spectrum.samples.iter().zip(&rows) {
             let r = film.reflectance(d_nm, sample.lambda_nm, sample.bin_nm);
             let r = match self.polarisation {
                 Polarisation::Averaged => Polarised { s: r.unpolarised(), p: r.unpolarised() },
-                Polarisation::Stokes | Polarisation::SAndP => r,
+                Polarisation::Stokes | Polarisation::SAndP | Polarisation::NoRetardance => r,
             };
-            let [r_cross, t_cross] =
-                cross.map_or([Complex64::ZERO; 2], |c| c.at(d_nm, sample.lambda_nm, sample.bin_nm));
+            let [r_cross, t_cross] = match &cross {
+                Some(c) => c.at(d_nm, sample.lambda_nm, sample.bin_nm),
+                None if turned => {
+                    let x = |a: f64, b: f64| Complex64::new((a * b).max(0.0).sqrt(), 0.0);
+                    [sign * x(r.s, r.p), x(1.0 - r.s, 1.0 - r.p)]
+                }
+                None => [Complex64::ZERO; 2],
+            };
             reflected.push(Diattenuator::new(r.s, r.p, r_cross).apply(w));
             transmitted.push(Diattenuator::new(1.0 - r.s, 1.0 - r.p, t_cross).apply(w));
         }
