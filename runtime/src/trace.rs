@@ -106,7 +106,7 @@ struct Shaded {
     s_axis: Vec3,
     /// The sign of the film's r_s conj(r_p) (`diagonal_sign`).
     diagonal_sign: f32,
-    /// Whether w_U is carried (`Transport::diagonal`)
+    /// Whether w_U is carried (`Transport::diagonal`).
     diagonal: bool,
     /// The reflected cone's half-width grows by this over a curved film (ray-cone widening).
     spread_gain: f32,
