@@ -313,9 +313,13 @@ fn split_weight(s: Shaded, w: Weight) -> Split {
     let turned = weight_turned(w, s.s_axis, s.dir, POLARISED && DIAGONAL);
     let r = capped_reflectance(s);
     let t = FilmReflectance(vec3<f32>(1.0) - r.s, vec3<f32>(1.0) - r.p);
-    // Twin of `Diattenuation::reflected_and_passed`.
-    let x_r = s.diagonal_sign * sqrt(max(r.s * r.p, vec3<f32>(0.0)));
-    let x_t = sqrt(max(t.s * t.p, vec3<f32>(0.0)));
+    // Twin of `Diattenuation::reflected_and_passed`: x only where w_U is carried.
+    var x_r = vec3<f32>(0.0);
+    var x_t = vec3<f32>(0.0);
+    if POLARISED && DIAGONAL {
+        x_r = s.diagonal_sign * sqrt(max(r.s * r.p, vec3<f32>(0.0)));
+        x_t = sqrt(max(t.s * t.p, vec3<f32>(0.0)));
+    }
     return Split(weight_times(turned, Diattenuation(r.s, r.p, x_r)), weight_times(turned, Diattenuation(t.s, t.p, x_t)));
 }
 

@@ -629,7 +629,7 @@ fn the_real_time_cross_terms_are_close_to_the_films_own() {
             }
             let rgb = spectrum.film_rgb_polarised_at(&film, d_nm).map(|c| c.as_vec3());
             let sign = diagonal_sign(cos_theta as f32, stack.eta_film as f32);
-            let (reflected, passed) = Diattenuation::reflected_and_passed(rgb, sign);
+            let (reflected, passed) = Diattenuation::reflected_and_passed(rgb, Some(sign));
             let difference =
                 (reflected.x.as_dvec3() - r_cross).abs().max((passed.x.as_dvec3() - t_cross).abs());
             differences.push(difference.max_element());

@@ -28,13 +28,22 @@ pub struct Diattenuation {
 }
 
 impl Diattenuation {
-    /// A crossing that reflects `r` of s and of p light (each channel at most 1), on the side of
-    /// Brewster's angle that `sign` gives (`diagonal_sign`), and passes the rest: the reflected
-    /// and the transmitted part, with x = sign sqrt(R_s R_p) and sqrt(T_s T_p) (Eq. M2).
-    pub fn reflected_and_passed(r: Polarised<Vec3>, sign: f32) -> (Diattenuation, Diattenuation) {
+    /// A crossing that reflects `r` of s and of p light (each channel at most 1) and passes the
+    /// rest: the reflected and the transmitted part, with x = sign sqrt(R_s R_p) and
+    /// sqrt(T_s T_p) (Eq. M2) on the side of Brewster's angle that `sign` gives
+    /// (`diagonal_sign`), or x = 0 where w_U is not carried (None).
+    pub fn reflected_and_passed(r: Polarised<Vec3>, sign: Option<f32>) -> (Diattenuation, Diattenuation) {
         let t = Polarised { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p };
-        let x = |f: Polarised<Vec3>| Vec3::from_array((f.s * f.p).max(Vec3::ZERO).to_array().map(f32::sqrt));
-        (Diattenuation { s: r.s, p: r.p, x: sign * x(r) }, Diattenuation { s: t.s, p: t.p, x: x(t) })
+        let (x_r, x_t) = match sign {
+            Some(sign) => {
+                let x = |f: Polarised<Vec3>| {
+                    Vec3::from_array((f.s * f.p).max(Vec3::ZERO).to_array().map(f32::sqrt))
+                };
+                (sign * x(r), x(t))
+            }
+            None => (Vec3::ZERO, Vec3::ZERO),
+        };
+        (Diattenuation { s: r.s, p: r.p, x: x_r }, Diattenuation { s: t.s, p: t.p, x: x_t })
     }
 }
 
@@ -151,7 +160,7 @@ mod tests {
         assert_eq!(diagonal_sign(cos_brewster + 1e-4, 1.33), -1.0);
         assert_eq!(diagonal_sign(cos_brewster - 1e-4, 1.33), 1.0);
         let r = Polarised { s: Vec3::splat(0.36), p: Vec3::splat(0.04) };
-        let (reflected, passed) = Diattenuation::reflected_and_passed(r, -1.0);
+        let (reflected, passed) = Diattenuation::reflected_and_passed(r, Some(-1.0));
         assert!((reflected.x - Vec3::splat(-0.12)).abs().max_element() < 1e-6);
         assert!((passed.x - Vec3::splat((0.64f32 * 0.96).sqrt())).abs().max_element() < 1e-6);
     }

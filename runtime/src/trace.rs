@@ -104,10 +104,9 @@ struct Shaded {
     reflectance: Polarised<Vec3>,
     /// The unit normal of the plane of incidence (zero at normal incidence).
     s_axis: Vec3,
-    /// The sign of the film's r_s conj(r_p) (`diagonal_sign`).
-    diagonal_sign: f32,
-    /// Whether w_U is carried (`Transport::diagonal`).
-    diagonal: bool,
+    /// The sign of the film's r_s conj(r_p) (`diagonal_sign`) where w_U is carried
+    /// (`Transport::diagonal`), else None.
+    diagonal_sign: Option<f32>,
     /// The reflected cone's half-width grows by this over a curved film (ray-cone widening).
     spread_gain: f32,
 }
@@ -119,7 +118,7 @@ impl Shaded {
     /// capped at 1 here, so that no crossing passes a negative share of a channel, and a chord
     /// series R^k inside a bubble dies out instead of growing (Eq. M2). Twin of `split_weight`.
     fn split(&self, w: Weight) -> (Weight, Weight) {
-        let w = w.turned(self.s_axis, self.dir, self.diagonal);
+        let w = w.turned(self.s_axis, self.dir, self.diagonal_sign.is_some());
         let (reflected, passed) = Diattenuation::reflected_and_passed(self.capped(), self.diagonal_sign);
         (w.times(reflected), w.times(passed))
     }
@@ -219,8 +218,8 @@ impl Tracer<'_> {
             thickness_nm: d_nm,
             reflectance,
             s_axis,
-            diagonal_sign: diagonal_sign(cos_theta, b.film_ior),
-            diagonal: self.transport.polarised && self.transport.diagonal,
+            diagonal_sign: (self.transport.polarised && self.transport.diagonal)
+                .then(|| diagonal_sign(cos_theta, b.film_ior)),
             spread_gain: 2.0 * footprint / b.radius,
         }
     }
