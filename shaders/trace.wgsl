@@ -32,13 +32,13 @@ override POLARISED: bool = true;
 // With POLARISED, whether the diagonal linear polarisation (w_U) that a turn of the plane of
 // incidence between bubbles gives is carried to the next film (runtime/MODEL.md Eq. M2).
 override DIAGONAL: bool = true;
-override REFLECTED_BOUNCES: u32 = 6u;
+override REFLECTED_BOUNCES: u32 = 2u;
 // Whether what is left inside a bubble after the last bounce leaves along the rest of its chord
 // series (runtime/MODEL.md Eq. M5) rather than whole in its last direction.
 override CHORD_REST: bool = true;
 // Whether the films that light passed at a followed bounce crosses on its way on reflect into
 // followed rays (runtime/MODEL.md Eq. M6) rather than the environment only.
-override ONWARD_REFLECTIONS: bool = false;
+override ONWARD_REFLECTIONS: bool = true;
 
 struct Params {
     origin: vec3<f32>,
@@ -338,7 +338,7 @@ fn reflected_crossing(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, from_bubble
 }
 
 // Twin of `trace::ONWARD_RAYS`.
-const ONWARD_RAYS: u32 = 8u;
+const ONWARD_RAYS: u32 = 4u;
 
 // Twin of `trace::Ray`: a ray that leaves a film.
 struct Ray {
@@ -350,10 +350,38 @@ struct Ray {
 }
 
 // Twin of `Onward` (Eq. M6): `count` rays waiting, `taken` of ONWARD_RAYS taken by this camera ray.
+// One field a ray, ONWARD_RAYS of them (the test `layout::tests::the_onward_slots_are_onward_rays`
+// counts them), pushed and popped by a switch: an array indexed at run time would be kept in
+// memory, which on llvmpipe cost a tenth of the frame, even with no ray ever waiting.
 struct Onward {
-    rays: array<Ray, ONWARD_RAYS>,
+    ray_0: Ray,
+    ray_1: Ray,
+    ray_2: Ray,
+    ray_3: Ray,
     count: u32,
     taken: u32,
+}
+
+// Twin of `onward.rays.push`.
+fn onward_push(onward: ptr<function, Onward>, ray: Ray) {
+    switch (*onward).count {
+        case 0u: { (*onward).ray_0 = ray; }
+        case 1u: { (*onward).ray_1 = ray; }
+        case 2u: { (*onward).ray_2 = ray; }
+        default: { (*onward).ray_3 = ray; }
+    }
+    (*onward).count += 1u;
+}
+
+// Twin of `onward.rays.pop`, for an `onward` that holds a ray.
+fn onward_pop(onward: ptr<function, Onward>) -> Ray {
+    (*onward).count -= 1u;
+    switch (*onward).count {
+        case 0u: { return (*onward).ray_0; }
+        case 1u: { return (*onward).ray_1; }
+        case 2u: { return (*onward).ray_2; }
+        default: { return (*onward).ray_3; }
+    }
 }
 
 // Twin of `Shaded::reflection`.
@@ -378,9 +406,8 @@ fn trace_on(ray: Ray, t_start: f32, onward: ptr<function, Onward>) -> vec3<f32> 
         let s = shade_crossing(origin, dir, hit, spread * hit.t);
         let split = split_weight(s, w);
         let reflected = reflection(s, hit.bubble, spread, split.reflected);
-        if ONWARD_REFLECTIONS && (*onward).taken < ONWARD_RAYS && weight_largest(reflected.w) >= REFLECTED_CUT {
-            (*onward).rays[(*onward).count] = reflected;
-            (*onward).count += 1u;
+        if ONWARD_REFLECTIONS && (*onward).taken < ONWARD_RAYS && weight_largest(reflected.w) >= ONWARD_CUT {
+            onward_push(onward, reflected);
             (*onward).taken += 1u;
         } else {
             radiance += weight_of(reflected.w, env_lookup(reflected.dir, reflected.spread));
@@ -393,6 +420,9 @@ fn trace_on(ray: Ray, t_start: f32, onward: ptr<function, Onward>) -> vec3<f32> 
 
 // Twin of `trace::REFLECTED_CUT`.
 const REFLECTED_CUT: f32 = 1e-3;
+
+// Twin of `trace::ONWARD_CUT`.
+const ONWARD_CUT: f32 = 1e-2;
 
 fn max_element3(v: vec3<f32>) -> f32 {
     return max(max(v.x, v.y), v.z);
@@ -540,8 +570,7 @@ fn trace_primary(dir: vec3<f32>) -> Primary {
             if !ONWARD_REFLECTIONS || onward.count == 0u {
                 break;
             }
-            onward.count -= 1u;
-            ray = onward.rays[onward.count];
+            ray = onward_pop(&onward);
         }
         w = split.transmitted;
         t_min = hit.t;

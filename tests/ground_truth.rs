@@ -237,14 +237,14 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
 /// order): interior p99, rim p99 and |luminance bias|. The aims (interior 1.0, rim 2.0, bias
 /// 0.5%) where they are met; where not, the measured value with a margin for the twins' rounding
 /// (they differ by p99 <= 0.07), so that a change that makes it worse fails: the two-tone sky's
-/// interior (measured 1.014) and the overlapping bubbles' interior (2.125 CPU, 2.092 GPU). The
-/// film is the exact film's to 0.04 there, s and p are apart, and more bounces leave both within
-/// 0.05 (the rest of each chord series, Eq. M5, follows the rim's bounces: without it the two-tone
-/// rim was at 2.474, `where_the_lut_path_error_comes_from`). The overlapping bubbles' interior
-/// comes down to 0.947 with onward reflections (Eq. M6, off by default for its frame time:
-/// `onward_reflections_bring_overlapping_bubbles_closer_to_the_truth`).
+/// interior (measured 1.014). The film is the exact film's to 0.04 there, s and p are apart, and
+/// more bounces leave it within 0.05 (the rest of each chord series, Eq. M5, follows the rim's
+/// bounces: without it the two-tone rim was at 2.474, `where_the_lut_path_error_comes_from`).
+/// The overlapping bubbles' interior is at 0.942 on both twins with the onward reflections
+/// (Eq. M6) that the default follows, 2.119 without
+/// (`onward_reflections_bring_overlapping_bubbles_closer_to_the_truth`).
 const LUT_PATH_ERROR: [(f64, f64, f64); 5] =
-    [(1.05, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (2.2, 2.0, 0.005)];
+    [(1.05, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005)];
 
 #[test]
 fn the_lut_path_against_the_truth() {
@@ -483,9 +483,14 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
     // The five scenes' films are uniform, where the rest's exits (Eq. M5) are the series itself.
     // Over a film that varies (150 to 900 nm, five octaves of noise) they take the mean
     // reflectance of the bounces followed, which must do better at the rim than leaving the rest
-    // whole (measured: rim p99 5.06 against 5.21 under the two-tone sky, 1.68 against 2.31 under
-    // the lobes; the last bounce's reflectance alone did worse than whole). The interiors do not
-    // change. One bounce and the rest: 10.0 and 3.3.
+    // whole, at the default's 2 bounces and at 6 (measured rim p99, rest against whole: 5.02
+    // against 5.45 and 5.06 against 5.21 under the two-tone sky; 1.92 against 3.46 and 1.68
+    // against 2.31 under the lobes; the last bounce's reflectance alone did worse than whole).
+    // After 6 bounces the interiors do not change; after 2 the rest carries part of them too,
+    // which helps under the lobes (interior p99 0.52 against 0.79) and moves the two-tone sky's
+    // by 0.014 (2.532 against 2.518). One bounce and the rest: rim 10.0 and 3.3. The bounces read
+    // the film at their own crossings, so 6 do better than 2 under the lobes (interior 0.36, rim
+    // 1.68) and the same under the two-tone sky (2.53, 5.06).
     for mut scene in image_scenes().into_iter().take(2) {
         let b = &mut scene.scene.bubbles[0];
         (b.thickness_min_nm, b.thickness_max_nm, b.noise_scale, b.noise_octaves, b.drainage) =
@@ -493,9 +498,12 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
         let truth = image_settings(FilmMethod::Spectral(None), Transport::DEFAULT);
         let (truth, classes) = render(&scene, &truth, Path::Truth);
         let default = Transport::DEFAULT;
-        let [rest, whole, one_bounce] = [
+        let six = Transport { reflected_bounces: 6, ..default };
+        let [rest, whole, rest_6, whole_6, one_bounce] = [
             ("default", default),
             ("the rest whole", Transport { chord_rest: false, ..default }),
+            ("6 bounces", six),
+            ("6 bounces, the rest whole", Transport { chord_rest: false, ..six }),
             ("one bounce", Transport { reflected_bounces: 1, ..default }),
         ]
         .map(|(what, transport)| {
@@ -504,42 +512,50 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
             eprintln!("{}", row(&format!("{}, varying film | {what}", scene.name), &e));
             e
         });
+        for (rest, whole) in [(rest, whole), (rest_6, whole_6)] {
+            assert!(
+                rest.rim.p99 < whole.rim.p99 && rest.rim.mean < whole.rim.mean,
+                "{}: {rest:?} {whole:?}",
+                scene.name
+            );
+        }
         assert!(
-            rest.rim.p99 < whole.rim.p99 && rest.rim.mean < whole.rim.mean,
-            "{}: {rest:?} {whole:?}",
+            (rest_6.interior.p99 - whole_6.interior.p99).abs() < 0.01,
+            "{}: {rest_6:?} {whole_6:?}",
             scene.name
         );
-        assert!((rest.interior.p99 - whole.interior.p99).abs() < 0.01, "{}: {rest:?} {whole:?}", scene.name);
+        assert!(rest.interior.p99 < whole.interior.p99 + 0.02, "{}: {rest:?} {whole:?}", scene.name);
         // Where the film varies the bounces read it at their own crossings, which the exits
         // cannot: one bounce and the rest, as good as the default on uniform films, is not here.
         assert!(one_bounce.rim.p99 > rest.rim.p99, "{}: {one_bounce:?} {rest:?}", scene.name);
     }
 }
 
-/// Onward reflections (runtime/MODEL.md Eq. M6), which the default leaves off for its frame time:
-/// over the overlapping bubbles the reflections of the films that the light passed at a bounce
-/// crosses on its way on are followed instead of read from the environment, on both twins. In one
-/// bubble a ray that leaves its film meets no other, so the other scenes do not change at all.
-/// Measured interior / rim p99: 2.125 / 1.957 without, 0.947 / 1.007 with, on both twins: the
-/// interior and rim aims (with w_U dropped, Eq. M2, 2.615 and 1.180; then a build with ONWARD_RAYS
-/// at 4 gave 1.487 / 1.007, at 32 the same as 8).
+/// Onward reflections (runtime/MODEL.md Eq. M6), which the default follows: over the overlapping
+/// bubbles the reflections of the films that the light passed at a bounce crosses on its way on
+/// are followed instead of read from the environment, on both twins. In one bubble a ray that
+/// leaves its film meets no other, so the other scenes do not change at all. Measured interior /
+/// rim p99 at the default's 2 bounces: 2.119 / 1.928 without, 0.942 / 1.007 with, on both twins:
+/// the interior and rim aims (at 6 bounces, before the default took onward reflections: 2.125 /
+/// 1.957 and 0.947 / 1.007; with w_U dropped, Eq. M2, 2.615 and 1.180; then a build with
+/// ONWARD_RAYS at 4 gave 1.487 / 1.007, at 32 the same as 8).
 #[test]
 fn onward_reflections_bring_overlapping_bubbles_closer_to_the_truth() {
-    let onward =
-        image_settings(FilmMethod::Lut, Transport { onward_reflections: true, ..Transport::DEFAULT });
-    let default = image_settings(FilmMethod::Lut, Transport::DEFAULT);
+    let onward = image_settings(FilmMethod::Lut, Transport::DEFAULT);
+    let without_onward =
+        image_settings(FilmMethod::Lut, Transport { onward_reflections: false, ..Transport::DEFAULT });
     eprintln!("| scene | path | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
     for (scene, (truth, classes)) in image_scenes().iter().zip(truths()) {
         let (cpu, _) = render(scene, &onward, Path::RealTimeCpu);
         if scene.scene.bubbles.len() == 1 {
-            let (without, _) = render(scene, &default, Path::RealTimeCpu);
+            let (without, _) = render(scene, &without_onward, Path::RealTimeCpu);
             assert!(cpu.pixels == without.pixels, "{}: one bubble has no onward reflections", scene.name);
             continue;
         }
         let (gpu, _) = render(scene, &onward, Path::Gpu);
-        let (without, _) = render(scene, &default, Path::RealTimeCpu);
+        let (without, _) = render(scene, &without_onward, Path::RealTimeCpu);
         let before = image_error(&without, truth, classes, 1.0, Primaries::Rec709);
-        eprintln!("{}", row(&format!("{} | lut, CPU, default", scene.name), &before));
+        eprintln!("{}", row(&format!("{} | lut, CPU, no onward reflections", scene.name), &before));
         for (path, frame) in [("lut, CPU, onward reflections", &cpu), ("lut, GPU, onward reflections", &gpu)]
         {
             let e = image_error(frame, truth, classes, 1.0, Primaries::Rec709);
@@ -559,9 +575,9 @@ fn onward_reflections_bring_overlapping_bubbles_closer_to_the_truth() {
 /// (w_U), which the next turn turns back into w_Q and the next film into intensity. The real-time
 /// path carries it (Eq. M2) with the films' cross terms taken without retardance; dropped, it was
 /// what was left of the overlapping bubbles' interior once onward reflections are followed.
-/// Measured interior p99 with onward reflections: 1.180 without w_U against the truth, 0.951
-/// against a truth that drops it too (`Polarisation::SAndP`), 0.947 with it against the truth;
-/// without onward reflections 2.615 and 2.125. The truth with the real-time path's cross terms
+/// Measured interior p99 with the default's onward reflections: 1.180 without w_U against the
+/// truth, 0.947 against a truth that drops it too (`Polarisation::SAndP`), 0.942 with it against
+/// the truth; without onward reflections 2.616 and 2.119. The truth with the real-time path's cross terms
 /// (`Polarisation::NoRetardance`) is within p99 0.001 of itself there. The bounds leave room for
 /// the twins' rounding.
 #[test]
@@ -591,7 +607,7 @@ fn carrying_the_diagonal_polarisation_brings_overlapping_bubbles_to_the_truth() 
     };
     for onward in [false, true] {
         let (with, without) = (lut(onward, true), lut(onward, false));
-        let name = if onward { "onward reflections" } else { "default" };
+        let name = if onward { "default" } else { "no onward reflections" };
         let e_without = against(&without, truth, &format!("lut, CPU, {name}, no w_U, against the truth"));
         let e_dropped =
             against(&without, &s_and_p, &format!("lut, CPU, {name}, no w_U, against the truth without w_U"));

@@ -119,8 +119,8 @@ struct Args {
     #[arg(long)]
     no_diagonal: bool,
     /// Real-time path: how many times a reflected ray is reflected again at the first film it
-    /// meets (inside a bubble: its internal bounces) before the rest leaves whole; 1 is the
-    /// first real-time model (runtime/MODEL.md §10).
+    /// meets (inside a bubble: its internal bounces) before what is left goes on as the rest of
+    /// its chord series; 1 is the first real-time model (runtime/MODEL.md §10).
     #[arg(long, value_name = "N", default_value_t = Transport::DEFAULT.reflected_bounces,
         value_parser = clap::value_parser!(u32).range(1..=MAX_REFLECTED_BOUNCES as i64))]
     reflected_bounces: u32,
@@ -129,12 +129,12 @@ struct Args {
     /// bounces (the first real-time model; runtime/MODEL.md Eq. M5).
     #[arg(long)]
     no_chord_rest: bool,
-    /// Real-time path: follow the reflections of the films that light crosses on its way on
-    /// from a followed bounce (into another bubble, up to 8 a camera ray), instead of reading
-    /// them from the environment; closer to the truth where bubbles overlap, slower
-    /// (runtime/MODEL.md Eq. M6).
+    /// Real-time path: read the reflections of the films that light crosses on its way on from
+    /// a followed bounce (into another bubble) from the environment, instead of following them
+    /// as rays of their own (up to 8 a camera ray); faster where bubbles overlap, further from
+    /// the truth there (runtime/MODEL.md Eq. M6).
     #[arg(long)]
-    onward_reflections: bool,
+    no_onward_reflections: bool,
     /// Benchmark: render the frames (--frames, default 100) without writing images, then print
     /// start-up times and one line of key=value results (median and p95 ms per frame, resident
     /// memory after the first tenth of the frames and at the end, ...).
@@ -182,7 +182,7 @@ pub fn run() -> Result<()> {
             diagonal: !args.no_diagonal,
             reflected_bounces: args.reflected_bounces,
             chord_rest: !args.no_chord_rest,
-            onward_reflections: args.onward_reflections,
+            onward_reflections: !args.no_onward_reflections,
         },
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };

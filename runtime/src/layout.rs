@@ -196,12 +196,13 @@ mod tests {
 
     #[test]
     fn shader_transport_constants_match_the_rust_ones() {
-        use crate::trace::{Transport, MAX_CROSSINGS, REFLECTED_CUT};
+        use crate::trace::{Transport, MAX_CROSSINGS, ONWARD_CUT, REFLECTED_CUT};
         use naga::Literal;
         let module = naga::front::wgsl::parse_str(crate::gpu::SHADER_SOURCE).expect("the shader parses");
         let literal = |name| shader_literal(&module, name);
         assert_eq!(literal("MAX_CROSSINGS"), Literal::U32(MAX_CROSSINGS));
         assert_eq!(literal("REFLECTED_CUT"), Literal::F32(REFLECTED_CUT));
+        assert_eq!(literal("ONWARD_CUT"), Literal::F32(ONWARD_CUT));
         assert_eq!(literal("POLARISED"), Literal::Bool(Transport::DEFAULT.polarised));
         assert_eq!(literal("DIAGONAL"), Literal::Bool(Transport::DEFAULT.diagonal));
         assert_eq!(literal("REFLECTED_BOUNCES"), Literal::U32(Transport::DEFAULT.reflected_bounces));
@@ -209,6 +210,20 @@ mod tests {
         assert_eq!(literal("CHORD_EXITS"), Literal::U32(crate::trace::CHORD_EXITS));
         assert_eq!(literal("ONWARD_REFLECTIONS"), Literal::Bool(Transport::DEFAULT.onward_reflections));
         assert_eq!(literal("ONWARD_RAYS"), Literal::U32(crate::trace::ONWARD_RAYS));
+    }
+
+    #[test]
+    fn the_onward_slots_are_onward_rays() {
+        let module = naga::front::wgsl::parse_str(crate::gpu::SHADER_SOURCE).expect("the shader parses");
+        let named = |name: &str| {
+            module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).map(|(h, t)| (h, &t.inner))
+        };
+        let (ray, _) = named("Ray").expect("the shader declares Ray");
+        let Some((_, naga::TypeInner::Struct { members, .. })) = named("Onward") else {
+            panic!("the shader declares the struct Onward")
+        };
+        let slots = members.iter().filter(|m| m.ty == ray).count();
+        assert_eq!(slots as u32, crate::trace::ONWARD_RAYS);
     }
 
     #[test]

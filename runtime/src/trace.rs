@@ -38,6 +38,14 @@ pub const MAX_REFLECTED_BOUNCES: u32 = 16;
 /// 1e-3 and 1e-4 give the same image error to 0.03 dE2000 (p99). Twin of `REFLECTED_CUT`.
 pub const REFLECTED_CUT: f32 = 1e-3;
 
+/// An onward reflection (Eq. M6) weaker than this in every channel and polarisation reads the
+/// environment in its mirror direction instead of being followed: what a followed ray adds is
+/// the films it meets beyond, a few percent of its weight. Over the overlapping bubbles 1e-2 gives
+/// the image of REFLECTED_CUT to the third decimal in p99 (interior max 1.406 against 1.378) and
+/// spares the interior's weak onward rays (about 4% of the built-in scene's frame on llvmpipe).
+/// Twin of `ONWARD_CUT`.
+pub const ONWARD_CUT: f32 = 1e-2;
+
 /// The real-time path's shortcuts that can be turned off (runtime/MODEL.md §10); each is a
 /// pipeline constant on the GPU (`POLARISED`, `DIAGONAL`, `REFLECTED_BOUNCES`, `CHORD_REST`,
 /// `ONWARD_REFLECTIONS`).
@@ -69,13 +77,16 @@ impl Transport {
         chord_rest: false,
         onward_reflections: false,
     };
-    /// What the renderer draws with unless told otherwise.
+    /// What the renderer draws with unless told otherwise. Two bounces, not more: the rest of
+    /// each chord series (Eq. M5) takes the later ones, and the frame time the bounces after the
+    /// second took pays for the onward reflections (Eq. M6), which bring overlapping bubbles to
+    /// the truth (runtime/MODEL.md, "The default transport").
     pub const DEFAULT: Transport = Transport {
         polarised: true,
         diagonal: true,
-        reflected_bounces: 6,
+        reflected_bounces: 2,
         chord_rest: true,
-        onward_reflections: false,
+        onward_reflections: true,
     };
 }
 
@@ -142,8 +153,10 @@ impl Shaded {
 }
 
 /// Most reflections a camera ray follows onward (Eq. M6): past this they reflect the
-/// environment only, as with `Transport::onward_reflections` off. Twin of `ONWARD_RAYS`.
-pub const ONWARD_RAYS: u32 = 8;
+/// environment only, as with `Transport::onward_reflections` off. Over the overlapping bubbles 4
+/// give the image of 8 to the third decimal (3: interior max 2.16 against 1.38), and each ray
+/// that can wait costs the shader a slot of registers. Twin of `ONWARD_RAYS`.
+pub const ONWARD_RAYS: u32 = 4;
 
 /// A ray that leaves a film: where it leaves, its direction and footprint, the bubble it leaves
 /// and its weight. Twin of `Ray`.
@@ -251,7 +264,7 @@ impl Tracer<'_> {
             let reflected = s.reflection(hit.bubble, spread, reflected);
             if self.transport.onward_reflections
                 && onward.taken < ONWARD_RAYS
-                && reflected.w.largest() >= REFLECTED_CUT
+                && reflected.w.largest() >= ONWARD_CUT
             {
                 onward.rays.push(reflected);
                 onward.taken += 1;

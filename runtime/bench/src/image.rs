@@ -66,8 +66,8 @@ impl ImageRow {
 }
 
 /// "s and p apart, 3 bounces" (", no diagonal" where the w_U of a turn is dropped, Eq. M2;
-/// ", rest whole" where what is left after the last bounce leaves whole, Eq. M5 off; ", onward
-/// reflections" with Eq. M6 on): how a transport is written in the tables.
+/// ", rest whole" where what is left after the last bounce leaves whole, Eq. M5 off; ", no
+/// onward reflections" with Eq. M6 off): how a transport is written in the tables.
 pub fn transport_name(t: Transport) -> String {
     let sp = match (t.polarised, t.diagonal) {
         (true, true) => "s and p apart",
@@ -76,14 +76,15 @@ pub fn transport_name(t: Transport) -> String {
     };
     let plural = if t.reflected_bounces == 1 { "" } else { "s" };
     let rest = if t.chord_rest { "" } else { ", rest whole" };
-    let onward = if t.onward_reflections { ", onward reflections" } else { "" };
+    let onward = if t.onward_reflections { "" } else { ", no onward reflections" };
     format!("{sp}, {} bounce{plural}{rest}{onward}", t.reflected_bounces)
 }
 
 /// The built-in LUT (the one of `films` with no file) with each transport option other than the
 /// default, which `films` already has: the first real-time model, each of its shortcuts alone,
-/// the w_U of a turn dropped, fewer bounces and the most, and the onward reflections (Eq. M6)
-/// that the default leaves off.
+/// the w_U of a turn dropped, fewer bounces and more, the onward reflections (Eq. M6) left off,
+/// and the default of earlier versions (6 bounces, no onward reflections), whose frame time the
+/// default spends on them instead.
 pub fn transport_configs(films: &[Config]) -> Vec<Config> {
     let lut = films
         .iter()
@@ -95,9 +96,10 @@ pub fn transport_configs(films: &[Config]) -> Vec<Config> {
         Transport { polarised: false, ..default },
         Transport { diagonal: false, ..default },
         Transport { reflected_bounces: 1, ..default },
-        Transport { reflected_bounces: 3, ..default },
+        Transport { reflected_bounces: 6, ..default },
         Transport { chord_rest: false, ..default },
-        Transport { onward_reflections: true, ..default },
+        Transport { onward_reflections: false, ..default },
+        Transport { reflected_bounces: 6, onward_reflections: false, ..default },
         Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
     ]
     .into_iter()
@@ -203,17 +205,19 @@ mod tests {
                 Transport { polarised: false, ..default },
                 Transport { diagonal: false, ..default },
                 Transport { reflected_bounces: 1, ..default },
-                Transport { reflected_bounces: 3, ..default },
+                Transport { reflected_bounces: 6, ..default },
                 Transport { chord_rest: false, ..default },
-                Transport { onward_reflections: true, ..default },
+                Transport { onward_reflections: false, ..default },
+                Transport { reflected_bounces: 6, onward_reflections: false, ..default },
                 Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
             ]
         );
         assert!(!transports.contains(&Transport::DEFAULT), "the default is a film method's row");
         assert!(options.iter().all(|c| c.film == FilmMethod::Lut && c.lut.is_none()));
-        assert_eq!(options[0].name, "lut, s and p averaged, 1 bounce, rest whole");
-        assert_eq!(options[2].name, "lut, s and p apart, no diagonal, 6 bounces");
-        assert_eq!(options[5].name, "lut, s and p apart, 6 bounces, rest whole");
-        assert_eq!(options[6].name, "lut, s and p apart, 6 bounces, onward reflections");
+        assert_eq!(options[0].name, "lut, s and p averaged, 1 bounce, rest whole, no onward reflections");
+        assert_eq!(options[2].name, "lut, s and p apart, no diagonal, 2 bounces");
+        assert_eq!(options[5].name, "lut, s and p apart, 2 bounces, rest whole");
+        assert_eq!(options[6].name, "lut, s and p apart, 2 bounces, no onward reflections");
+        assert_eq!(options[7].name, "lut, s and p apart, 6 bounces, no onward reflections");
     }
 }

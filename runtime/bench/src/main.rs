@@ -4,7 +4,9 @@
 use anyhow::{Context, Result};
 use clap::Parser;
 use indicatif::ProgressBar;
+use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
 use thinfilm_bench::tables;
 use thinfilm_render::gpu::Gpu;
 
@@ -27,12 +29,23 @@ fn main() -> Result<()> {
     let args = Args::parse();
     let gpu = Gpu::new()?;
     let adapter = gpu.describe();
-    eprintln!("benchmark on {adapter} (several minutes)");
-    let bar = ProgressBar::new_spinner();
-    bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let report =
-        thinfilm_bench::run(&gpu, &thinfilm_bench::bench_scene(), &|m| bar.set_message(m.to_string()))?;
-    bar.finish_and_clear();
+    eprintln!("benchmark on {adapter} (tens of minutes on a software adapter)");
+    // On a terminal a spinner shows the step under way; elsewhere (a log file, CI) each step is a
+    // line of its own, so that a long run shows where it is.
+    let started = Instant::now();
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::new_spinner();
+        bar.enable_steady_tick(Duration::from_millis(200));
+        bar
+    });
+    let log = |m: &str| match &bar {
+        Some(bar) => bar.set_message(m.to_string()),
+        None => eprintln!("{:6.1} min  {m}", started.elapsed().as_secs_f64() / 60.0),
+    };
+    let report = thinfilm_bench::run(&gpu, &thinfilm_bench::bench_scene(), &log)?;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
     let markdown = tables::markdown(&report);
     let out_dir = &args.out_dir;
     std::fs::create_dir_all(out_dir).with_context(|| out_dir.display().to_string())?;
