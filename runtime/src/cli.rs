@@ -131,7 +131,7 @@ struct Args {
     no_chord_rest: bool,
     /// Real-time path: read the reflections of the films that light crosses on its way on from
     /// a followed bounce (into another bubble) from the environment, instead of following them
-    /// as rays of their own (up to 8 a camera ray); faster where bubbles overlap, further from
+    /// as rays of their own (up to 4 a camera ray); faster where bubbles overlap, further from
     /// the truth there (runtime/MODEL.md Eq. M6).
     #[arg(long)]
     no_onward_reflections: bool,
