@@ -41,8 +41,9 @@ pub const REFLECTED_CUT: f32 = 1e-3;
 /// An onward reflection (Eq. M6) weaker than this in every channel and polarisation reads the
 /// environment in its mirror direction instead of being followed: what a followed ray adds is
 /// the films it meets beyond, a few percent of its weight. Over the overlapping bubbles 1e-2 gives
-/// the image of REFLECTED_CUT to the third decimal in p99 (interior max 1.406 against 1.378) and
-/// spares the interior's weak onward rays (about 4% of the built-in scene's frame on llvmpipe).
+/// the image of REFLECTED_CUT to the third decimal in p99 (interior max 1.406 against 1.378, a
+/// build with REFLECTED_CUT here) and spares the interior's weak onward rays (about 4% of the
+/// built-in scene's frame on llvmpipe, the two builds timed in turns).
 /// Twin of `ONWARD_CUT`.
 pub const ONWARD_CUT: f32 = 1e-2;
 
@@ -154,7 +155,8 @@ impl Shaded {
 
 /// Most reflections a camera ray follows onward (Eq. M6): past this they reflect the
 /// environment only, as with `Transport::onward_reflections` off. Over the overlapping bubbles 4
-/// give the image of 8 to the third decimal (3: interior max 2.16 against 1.38), and each ray
+/// give the image of 8 to the third decimal (builds with 8 and 3; 3 gave interior max 2.16
+/// against 1.38, `onward_reflections_bring_overlapping_bubbles_closer_to_the_truth`), and each ray
 /// that can wait costs the shader a slot of registers. Twin of `ONWARD_RAYS`.
 pub const ONWARD_RAYS: u32 = 4;
 
