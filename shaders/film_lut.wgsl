@@ -45,8 +45,54 @@ fn lut_lerp(a: FilmReflectance, b: FilmReflectance, t: f32) -> FilmReflectance {
     return FilmReflectance(a.s + (b.s - a.s) * t, a.p + (b.p - a.p) * t);
 }
 
-// Twin of `Lut::sample`.
-fn lut_sample(film: u32, d_nm: f32, cos_theta: f32) -> FilmReflectance {
+// Films whose optical thickness n2 d is under this take the thin-film limit (bake/MODEL.md Eq. 25),
+// which the table, bilinear in sqrt(d) and sqrt(cos), cannot follow into the corner d, cos -> 0.
+// Twin of `THIN_FILM_OPTICAL_NM`.
+const LUT_THIN_FILM_OPTICAL_NM: f32 = 4.0;
+
+// sigma_s, sigma_p of Eq. 25 as ratios (a_s / b, a_p / b) for a film of index `eta_film` in air;
+// twin of `thin_film_terms`.
+fn lut_thin_film_terms(eta_film: f32, d_nm: f32, cos_theta: f32) -> vec3<f32> {
+    let n2 = eta_film * eta_film;
+    let a_s = FILM_PI * max(d_nm, 0.0) * (n2 - 1.0);
+    let a_p = a_s * abs((1.0 + n2) * cos_theta * cos_theta - 1.0) / n2;
+    return vec3<f32>(a_s, a_p, cos_theta);
+}
+
+// sigma^2 / (lambda^2 + sigma^2) with sigma = a / b and lb = lambda b; no film (a = 0) reflects
+// nothing, even at grazing incidence (b = 0). Twin of `thin_film_share`.
+fn lut_thin_film_share(a: f32, lb: f32) -> f32 {
+    if a == 0.0 {
+        return 0.0;
+    }
+    return a * a / (lb * lb + a * a);
+}
+
+// The thin-film limit summed at its nodes (Eq. 26), which the renderer puts in `spectral_samples`
+// for the LUT method; twin of `ThinFilm::reflectance`.
+fn lut_thin_film(eta_film: f32, d_nm: f32, cos_theta: f32) -> FilmReflectance {
+    let t = lut_thin_film_terms(eta_film, d_nm, cos_theta);
+    var r = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
+    for (var k = 0u; k < params.spectral_count; k++) {
+        let node = spectral_samples[k];
+        let lb = node.lambda_nm * t.z;
+        r.s += node.rgb_weight.xyz * lut_thin_film_share(t.x, lb);
+        r.p += node.rgb_weight.xyz * lut_thin_film_share(t.y, lb);
+    }
+    return r;
+}
+
+// Whether some film of the run can be thin enough for the thin-film limit (`Prepared::thin_films`):
+// the scenes whose films are all thicker do without it: compiled in and never taken, the branch
+// made the built-in scene's frame 7-11% slower on llvmpipe (medians over 13 rounds in turns).
+override LUT_THIN_FILM: bool = true;
+
+// Twin of `Lut::sample`: a bubble's film (air on both sides) denser than air and optically thinner
+// than LUT_THIN_FILM_OPTICAL_NM takes the thin-film limit (`ThinFilm::covers`).
+fn lut_sample(film: u32, eta_film: f32, d_nm: f32, cos_theta: f32) -> FilmReflectance {
+    if LUT_THIN_FILM && eta_film > 1.0 && eta_film * d_nm < LUT_THIN_FILM_OPTICAL_NM {
+        return lut_thin_film(eta_film, d_nm, cos_theta);
+    }
     let u = lut_axis_u(d_nm, params.lut_axes.x, params.lut_thickness_nm);
     let v = lut_axis_u(cos_theta, params.lut_axes.y, params.lut_cos);
     let tx = lut_texel_and_weight(u, params.lut_size.x);

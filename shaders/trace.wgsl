@@ -199,7 +199,7 @@ fn film_reflectance(b: Bubble, d_nm: f32, cos_theta: f32) -> FilmReflectance {
         let rgb = film_belcour(d_nm, cos_theta, b.film_ior);
         return FilmReflectance(rgb, rgb);
     }
-    return lut_sample(b.film_layer, d_nm, cos_theta);
+    return lut_sample(b.film_layer, b.film_ior, d_nm, cos_theta);
 }
 
 // Twin of `polarisation::Weight`: how much the camera sees of s and of p light arriving along a

@@ -145,10 +145,50 @@ fn gpu_lut_matches_the_cpu_spectral_reference() {
         errors.len()
     );
     // The default LUT's own error against the 1 nm sum, measured at bake time (README, "LUT size
-    // against error"): max 0.043 where cos >= 0.02 and 0.060 below. The AOV is f32 on both paths
-    // and the GPU's LUT sampler is the CPU's to 1e-6 (`shader_twins`), so the frame must stay
-    // within those.
-    assert!(p99 <= 0.043 && max <= 0.060, "dE2000 p99 {p99:.3}, max {max:.3}");
+    // against error"): max 0.038 where cos >= 0.02 and below, against the goal of 0.05. The AOV is
+    // f32 on both paths and the GPU's LUT sampler is the CPU's to 1e-6 (`shader_twins`), so the
+    // frame must stay within the goal, and its p99 within the report's max (measured 0.019, max
+    // 0.032).
+    assert!(p99 <= 0.038 && max <= 0.05, "dE2000 p99 {p99:.3}, max {max:.3}");
+}
+
+/// Black films, drained to a few nanometres (0 to 8 nm): those under 3 nm take the thin-film limit
+/// (bake/MODEL.md Eq. 25) on both paths, which only such a scene compiles into the shader.
+#[test]
+fn black_films_take_the_thin_film_limit_on_gpu_and_cpu() {
+    let mut scene = Scene::builtin();
+    for b in &mut scene.bubbles {
+        (b.thickness_min_nm, b.thickness_max_nm) = (0.0, 8.0);
+    }
+    let s = settings(320, 180, 1, FilmMethod::Lut, Aov::Reflectance);
+    let prepared = |scene: &Scene| thinfilm_render::prepare::Prepared::new(scene, &s).unwrap();
+    assert!(prepared(&scene).thin_films && !prepared(&Scene::builtin()).thin_films);
+    let thickness = render_on_cpu(&scene, &settings(320, 180, 1, FilmMethod::Lut, Aov::Thickness), 0.0);
+    // The thickness AOV is d / 1000; 0 is also the background's, so films of exactly 0 go uncounted.
+    let thin = thickness.pixels.iter().filter(|p| p[0] > 0.0 && p[0] < 0.003).count();
+    assert!(thin >= 100, "{thin} pixels of films under 3 nm");
+    let (gpu, cpu) = (render_gpu(&scene, &s, 0.0), render_on_cpu(&scene, &s, 0.0));
+    let spectral =
+        render_on_cpu(&scene, &settings(320, 180, 1, FilmMethod::Spectral(None), Aov::Reflectance), 0.0);
+    let spectrum = Spectrum::reference(Illuminant::D65);
+    let to_d = |p: [f32; 3]| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+    // Over the films (not black to the last bit): these are dark, so compared as colours.
+    let worst = |a: &Frame, b: &Frame| {
+        a.pixels
+            .iter()
+            .zip(&b.pixels)
+            .filter(|(_, c)| **c != [0.0; 3])
+            .map(|(g, c)| spectrum.delta_e(to_d(*g), to_d(*c)))
+            .fold(0.0, f64::max)
+    };
+    let (twins, truth) = (worst(&gpu, &cpu), worst(&gpu, &spectral));
+    eprintln!("{thin} pixels under 3 nm; max dE2000 GPU against CPU {twins:.4}, GPU LUT against the spectral sum {truth:.3}");
+    // The same sampler on both sides; what is left is the thickness noise, compiled differently
+    // on each (measured 0.0056 with the limit and with it left out of both; 0.028 with it left
+    // out of the shader alone).
+    assert!(twins <= 0.01, "dE2000 {twins:.4}");
+    // The default LUT's goal, 0.05 in every region (its report: 0.038), the thinnest films included.
+    assert!(truth <= 0.05, "dE2000 {truth:.3}");
 }
 
 /// The built-in scene's films share one stack, so its LUT array holds one film: on GL that array

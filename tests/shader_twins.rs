@@ -31,7 +31,7 @@ fn test_main(@builtin(global_invocation_id) id: vec3<u32>) {{
         let mut p: thinfilm_render::layout::Params = bytemuck::Zeroable::zeroed();
         p.spectral_count = spectrum.samples.len() as u32;
         let params = buffer(&gpu.device, "params", bytemuck::bytes_of(&p), wgpu::BufferUsages::UNIFORM);
-        let data = SpectralSampleData::of(spectrum);
+        let data = SpectralSampleData::of(&spectrum.samples);
         (params, buffer(&gpu.device, "spectral", bytemuck::cast_slice(&data), usage))
     });
     let resources = match &buffers {
@@ -174,8 +174,12 @@ fn belcour_shader_matches_the_f64_core() {
 #[test]
 fn the_film_only_pass_evaluates_the_film_methods() {
     use thinfilm_render::prepare::Prepared;
-    let points: Vec<[f32; 2]> =
+    let mut points: Vec<[f32; 2]> =
         (0..4096).map(|i| [spread(i, 0.618_033_988_7) * 2000.0, spread(i, 0.414_213_562_4)]).collect();
+    // The thin-film limit and the table on both sides of where it takes over (3.008 nm of soap).
+    for d in [0.0, 1e-3, 0.5, 2.9, 3.0, 3.01, 3.1, 10.0] {
+        points.extend([0.0, 1e-6, 1e-3, 0.02, 0.5, 1.0].map(|c| [d, c]));
+    }
     for method in [FilmMethod::Lut, FilmMethod::Spectral(Some(16)), FilmMethod::Belcour] {
         let settings = thinfilm_tests::settings(8, 8, 1, method, thinfilm_render::frame::Aov::Beauty);
         let prepared = Prepared::new(&thinfilm_render::scene::Scene::builtin(), &settings).unwrap();

@@ -84,7 +84,7 @@ pub fn bake_with_transform(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) ->
             ));
         }
     });
-    (Lut { spec: *spec, texels: rows.into_iter().flatten().flatten().collect() }, transform)
+    (Lut::new(*spec, rows.into_iter().flatten().flatten().collect()), transform)
 }
 
 /// One row of constant cos(theta_1) by the transform (Eq. 20), the film's harmonics given.

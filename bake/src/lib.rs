@@ -19,6 +19,7 @@ pub mod method;
 pub mod progress;
 pub mod sizing;
 pub mod spectral;
+pub mod thin_film;
 pub mod transform;
 
 pub use airy::{FilmAtAngle, FilmStack, Polarised};

@@ -5,6 +5,7 @@
 use crate::airy::{FilmStack, Polarised};
 use crate::cie::Illuminant;
 use crate::colour::Primaries;
+use crate::thin_film::ThinFilm;
 use std::fmt;
 use std::str::FromStr;
 
@@ -184,18 +185,29 @@ impl LutSpec {
 }
 
 /// A baked or loaded table: `texels[row * width + column]`, the colour of s and of p light's
-/// reflectance, already rounded to the file precision.
+/// reflectance, already rounded to the file precision, and the thin-film limit that its samplers
+/// take for the thinnest films (`ThinFilm::covers`; None unless the film lies between like media).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Lut {
     pub spec: LutSpec,
     pub texels: Vec<Polarised<[f32; 3]>>,
+    pub thin_film: Option<ThinFilm>,
 }
 
 impl Lut {
+    pub fn new(spec: LutSpec, texels: Vec<Polarised<[f32; 3]>>) -> Lut {
+        let thin_film = ThinFilm::new(&spec.stack, &crate::bake::spectrum_for(&spec));
+        Lut { spec, texels, thin_film }
+    }
+
     /// Linear RGB reflectance (in `spec.primaries`) of s and of p light at (d, cos theta),
-    /// bilinear between the four nearest samples. The shader's `lut_sample` does the same
-    /// operations in the same order.
+    /// bilinear between the four nearest samples, or for the thinnest films between like media
+    /// (`ThinFilm::covers`) their thin-film limit (MODEL.md Eq. 25). The shader's `lut_sample`
+    /// does the same operations in the same order.
     pub fn sample(&self, d_nm: f32, cos_theta: f32) -> Polarised<[f32; 3]> {
+        if let Some(thin_film) = self.thin_film.as_ref().filter(|t| t.covers(d_nm)) {
+            return thin_film.reflectance(d_nm, cos_theta);
+        }
         Polarised { s: self.sample_of(d_nm, cos_theta, |t| t.s), p: self.sample_of(d_nm, cos_theta, |t| t.p) }
     }
 

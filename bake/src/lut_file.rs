@@ -187,7 +187,7 @@ pub fn decode(bytes: &[u8]) -> Result<Lut, LutErrorKind> {
             p: [planes[3][i], planes[4][i], planes[5][i]],
         })
         .collect();
-    Ok(Lut { spec, texels })
+    Ok(Lut::new(spec, texels))
 }
 
 fn key_error(key: &str, message: impl Into<String>) -> LutErrorKind {

@@ -103,6 +103,34 @@ impl Spectrum {
         Spectrum { samples, ..reference }
     }
 
+    /// Nodes for the colour of a spectrum that is smooth on their scale: `count` nodes evenly over
+    /// 360-830 nm, each weighted so that the nodes' sum is this sum of the spectrum's cubic
+    /// interpolant through them (MODEL.md Eq. 26). A node's weight gathers the samples' weights
+    /// times its Lagrange basis polynomial over the four nodes around each sample.
+    pub fn smooth_nodes(&self, count: usize) -> Vec<SpectralSample> {
+        assert!(count >= 4, "a cubic needs four nodes");
+        let spacing_nm = (LAMBDA_MAX_NM - LAMBDA_MIN_NM) / (count - 1) as f64;
+        let mut nodes: Vec<SpectralSample> = (0..count)
+            .map(|k| SpectralSample {
+                lambda_nm: LAMBDA_MIN_NM + k as f64 * spacing_nm,
+                bin_nm: 0.0,
+                rgb_weight: DVec3::ZERO,
+            })
+            .collect();
+        for sample in &self.samples {
+            let x = (sample.lambda_nm - LAMBDA_MIN_NM) / spacing_nm;
+            let first = (x.floor() as usize).saturating_sub(1).min(count - 4);
+            for (a, node) in nodes.iter_mut().enumerate().skip(first).take(4) {
+                let basis: f64 = (first..first + 4)
+                    .filter(|&b| b != a)
+                    .map(|b| (x - b as f64) / (a as f64 - b as f64))
+                    .product();
+                node.rgb_weight += sample.rgb_weight * basis;
+            }
+        }
+        nodes
+    }
+
     /// Linear RGB reflectance factor of the film (in `primaries`): the direct spectral sum.
     pub fn film_rgb(&self, stack: &FilmStack, d_nm: f64, cos_theta_1: f64) -> DVec3 {
         self.film_rgb_at(&stack.at(cos_theta_1), d_nm)

@@ -180,10 +180,7 @@ impl<'g> GpuRenderer<'g> {
         }
         let bubbles = buffer(device, "bubbles", &nonempty(&prepared.bubbles), storage);
         let nodes = buffer(device, "bvh", &nonempty(&prepared.bvh.nodes), storage);
-        let spectral = match &prepared.spectrum {
-            Some(spectrum) => SpectralSampleData::of(spectrum),
-            None => vec![Zeroable::zeroed()],
-        };
+        let spectral = SpectralSampleData::of(prepared.spectral_samples());
         let spectral =
             buffer(device, "spectral", bytemuck::cast_slice(&spectral), wgpu::BufferUsages::STORAGE);
         let env = reuse.env(&prepared.env.levels, || upload_env(gpu, prepared));
@@ -285,6 +282,7 @@ pub fn shader_constants(prepared: &Prepared) -> Vec<(&'static str, f64)> {
         ("CHORD_REST", prepared.transport.chord_rest as u8 as f64),
         ("ONWARD_REFLECTIONS", prepared.transport.onward_reflections as u8 as f64),
         ("LUT_HALF", (prepared.luts[0].spec.precision == Precision::Half) as u8 as f64),
+        ("LUT_THIN_FILM", prepared.thin_films as u8 as f64),
     ]
 }
 

@@ -2,7 +2,7 @@
 //! the tests below check sizes and offsets through naga.
 
 use bytemuck::{Pod, Zeroable};
-use thinfilm_bake::Spectrum;
+use thinfilm_bake::spectral::SpectralSample;
 
 /// One bubble as the tracer sees it (WGSL `Bubble`).
 #[repr(C)]
@@ -85,10 +85,13 @@ pub struct SpectralSampleData {
 }
 
 impl SpectralSampleData {
-    /// The shader's wavelength samples of a spectral sum.
-    pub fn of(spectrum: &Spectrum) -> Vec<SpectralSampleData> {
-        spectrum
-            .samples
+    /// The shader's wavelength samples of a spectral sum; one unused entry where there are
+    /// none, as a storage binding cannot be empty.
+    pub fn of(samples: &[SpectralSample]) -> Vec<SpectralSampleData> {
+        if samples.is_empty() {
+            return vec![SpectralSampleData::zeroed()];
+        }
+        samples
             .iter()
             .map(|s| SpectralSampleData {
                 lambda_nm: s.lambda_nm as f32,
@@ -231,6 +234,10 @@ mod tests {
         use naga::Literal;
         let module = naga::front::wgsl::parse_str(crate::gpu::SHADER_SOURCE).expect("the shader parses");
         let literal = |name| shader_literal(&module, name);
+        assert_eq!(
+            literal("LUT_THIN_FILM_OPTICAL_NM"),
+            Literal::F32(thinfilm_bake::thin_film::THIN_FILM_OPTICAL_NM)
+        );
         assert_eq!(
             literal("FILM_TAYLOR_TOLERANCE"),
             Literal::F32(thinfilm_bake::airy::TAYLOR_TOLERANCE as f32)

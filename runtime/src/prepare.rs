@@ -14,6 +14,8 @@ use crate::trace::{Transport, MAX_REFLECTED_BOUNCES};
 use std::path::PathBuf;
 use thinfilm_bake::lut::{Lut, LutSpec};
 use thinfilm_bake::lut_file::{self, LutError};
+use thinfilm_bake::spectral::SpectralSample;
+use thinfilm_bake::thin_film::THIN_FILM_OPTICAL_NM;
 use thinfilm_bake::Polarised;
 use thinfilm_bake::{progress, sizing, FilmStack, Illuminant, Primaries, Spectrum};
 
@@ -107,6 +109,9 @@ pub struct Prepared {
     pub tiles: Tiles,
     /// Whether a reflected ray can meet another bubble (`Skips::reflections`).
     pub reflection_tests: bool,
+    /// Whether some film can be thin enough for the LUT's thin-film limit (`ThinFilm::covers`,
+    /// bake/MODEL.md Eq. 25): where none can, the shader leaves the limit out (`LUT_THIN_FILM`).
+    pub thin_films: bool,
     pub env: EnvMap,
     /// One per film layer, all of one spec.
     pub luts: Vec<Lut>,
@@ -147,7 +152,7 @@ impl Prepared {
         // The shader binds a LUT texture whatever the method; a 2x2 placeholder costs nothing.
         let placeholder = || {
             let spec = LutSpec { width: 2, height: 2, ..LutSpec::soap_default() };
-            vec![Lut { spec, texels: vec![Polarised { s: [0.0; 3], p: [0.0; 3] }; 4] }]
+            vec![Lut::new(spec, vec![Polarised { s: [0.0; 3], p: [0.0; 3] }; 4])]
         };
         let luts = match settings.film {
             FilmMethod::Lut => film_luts(scene, &stacks, settings, max_texture_side)?,
@@ -162,6 +167,10 @@ impl Prepared {
             bvh: if skips.bvh { Bvh::build(&bubbles) } else { Bvh::flat(&bubbles) },
             tiles: Tiles::new(&view, &bubbles, skips.tiles),
             reflection_tests: !skips.reflections || bubbles.len() > 1,
+            // A film is never thinner than its bubble's thickness_min_nm (section 3).
+            thin_films: bubbles
+                .iter()
+                .any(|b| b.film_ior > 1.0 && b.film_ior * b.thickness_min_nm < THIN_FILM_OPTICAL_NM),
             bubbles,
             env,
             luts,
@@ -176,6 +185,19 @@ impl Prepared {
     pub fn set_environment(&mut self, mut env: EnvMap, settings: &Settings) {
         keep_env_levels(&mut env, &self.view, settings);
         self.env = env;
+    }
+
+    /// What the shader's `spectral_samples` holds: the spectral methods' wavelength samples, or for
+    /// the LUT the nodes of its thin-film limit (bake/MODEL.md Eq. 26), the same in every layer
+    /// (the layers share one spectrum).
+    pub fn spectral_samples(&self) -> &[SpectralSample] {
+        match (&self.spectrum, self.film) {
+            (Some(spectrum), _) => &spectrum.samples,
+            (None, FilmMethod::Lut) => {
+                self.luts.iter().find_map(|lut| lut.thin_film.as_ref()).map_or(&[], |t| &t.nodes)
+            }
+            (None, _) => &[],
+        }
     }
 
     /// The shader's uniforms at `time` seconds.
@@ -201,7 +223,7 @@ impl Prepared {
             env_texel_angle: self.env.texel_angle(),
             env_rotation: self.env.rotation_cos_sin.to_array(),
             tiles_x: self.tiles.tiles_x,
-            spectral_count: self.spectrum.as_ref().map_or(0, |s| s.samples.len() as u32),
+            spectral_count: self.spectral_samples().len() as u32,
             lut_size: [spec.width as u32, spec.height as u32],
             lut_axes: [spec.thickness_axis.code(), spec.cos_axis.code()],
             lut_thickness_nm: [spec.thickness_nm.0 as f32, spec.thickness_nm.1 as f32],

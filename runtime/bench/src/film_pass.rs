@@ -23,10 +23,7 @@ pub fn film_pass<'g>(
     let params =
         buffer(device, "params", bytemuck::bytes_of(&prepared.params(0.0)), wgpu::BufferUsages::UNIFORM);
     let bubbles = buffer(device, "bubbles", bytemuck::cast_slice(&prepared.bubbles[..1]), storage);
-    let spectral = match &prepared.spectrum {
-        Some(spectrum) => SpectralSampleData::of(spectrum),
-        None => vec![bytemuck::Zeroable::zeroed()],
-    };
+    let spectral = SpectralSampleData::of(prepared.spectral_samples());
     let spectral = buffer(device, "spectral", bytemuck::cast_slice(&spectral), storage);
     let lut = upload_luts(gpu, prepared);
     let lut_view = lut.create_view(&wgpu::TextureViewDescriptor {
@@ -34,10 +31,14 @@ pub fn film_pass<'g>(
         ..Default::default()
     });
     let source = film_pass_source();
+    // The points may be any films the table covers, the thinnest among them.
+    let mut constants = shader_constants(prepared);
+    constants.retain(|(name, _)| *name != "LUT_THIN_FILM");
+    constants.push(("LUT_THIN_FILM", 1.0));
     ListPass::new(
         gpu,
         (&source, "film_only"),
-        &shader_constants(prepared),
+        &constants,
         points,
         std::mem::size_of::<[f32; 4]>(),
         vec![
