@@ -195,6 +195,8 @@ pub struct Lut {
 }
 
 impl Lut {
+    /// The table of `spec` holding `texels`, with the thin-film limit that its header implies
+    /// (built from the spec's spectrum, so a file read back samples as the bake did).
     pub fn new(spec: LutSpec, texels: Vec<Polarised<[f32; 3]>>) -> Lut {
         let thin_film = ThinFilm::new(&spec.stack, &crate::bake::spectrum_for(&spec));
         Lut { spec, texels, thin_film }
