@@ -107,29 +107,44 @@ fn a_table_for_films_to_a_millimetre_meets_the_goals_at_10_um_100_um_and_1_mm() 
     }
 }
 
+/// Random points rarely land in the corner d, cos -> 0, where a film between like media has a
+/// colour that hangs on d / cos: a grid there, denser towards grazing incidence, 0 nm and cos 0
+/// included.
+fn thin_films_at_grazing_incidence() -> Vec<thinfilm_bake::accuracy::Point> {
+    let n = 160;
+    (0..=n)
+        .flat_map(|i| {
+            (0..=n).map(move |j| thinfilm_bake::accuracy::Point {
+                d_nm: 10.0 * i as f32 / n as f32,
+                cos_theta: 0.02 * (j as f32 / n as f32).powi(3),
+            })
+        })
+        .collect()
+}
+
 #[test]
 fn the_default_lut_is_within_0_05_everywhere_the_thinnest_films_at_grazing_incidence_included() {
-    use thinfilm_bake::accuracy::Point;
     let lut = read_lut(&repo_path("luts/soap.exr")).unwrap();
     assert_eq!(lut.spec, LutSpec::soap_default(), "luts/soap.exr is the default table");
     let error = accuracy_of(&lut);
     assert!(error.main.max <= 0.05, "cos >= 0.02: {} at {:?}", error.main, error.main.worst);
     assert!(error.grazing.max <= 0.05, "cos < 0.02: {} at {:?}", error.grazing, error.grazing.worst);
-    // Random points rarely land in the corner d, cos -> 0, where the colour hangs on d / cos: a
-    // grid there, denser towards grazing incidence, 0 nm and cos 0 included.
-    let n = 160;
-    let corner: Vec<Point> = (0..=n)
-        .flat_map(|i| {
-            (0..=n).map(move |j| Point {
-                d_nm: 10.0 * i as f32 / n as f32,
-                cos_theta: 0.02 * (j as f32 / n as f32).powi(3),
-            })
-        })
-        .collect();
+    let corner = thin_films_at_grazing_incidence();
     let reference = Spectrum::reference(lut.spec.illuminant);
     let with_limit = measure(&lut, &reference, &corner).grazing;
     let table_alone = measure(&Lut { thin_film: None, ..lut.clone() }, &reference, &corner).grazing;
     eprintln!("d 0-10 nm, cos 0-0.02: with the thin-film limit {with_limit}, the table alone {table_alone}");
     assert!(with_limit.max <= 0.05, "{with_limit} at {:?}", with_limit.worst);
     assert!(table_alone.max > 1.0, "the grid reaches the corner the table misses: {table_alone}");
+}
+
+#[test]
+fn oil_on_water_needs_no_thin_film_limit() {
+    // Between unlike media a vanishing film leaves the water's own reflectance, which rises to 1
+    // at grazing incidence whatever the film: no corner for the table to miss.
+    let lut = read_lut(&repo_path("luts/oil_on_water.exr")).unwrap();
+    assert!(lut.thin_film.is_none());
+    let error = measure(&lut, &Spectrum::reference(lut.spec.illuminant), &thin_films_at_grazing_incidence());
+    eprintln!("oil on water, d 0-10 nm, cos 0-0.02: {}", error.grazing);
+    assert!(error.grazing.max <= 0.05, "{}", error.grazing);
 }
