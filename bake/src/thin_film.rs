@@ -129,19 +129,27 @@ mod tests {
     #[test]
     fn nodes_sum_the_limit_as_the_samples_do() {
         let spectrum = Spectrum::reference(Illuminant::D65);
-        let nodes = spectrum.smooth_nodes(THIN_FILM_NODES);
-        let mut worst = 0.0f64;
-        for j in 0..1000 {
-            // sigma from 0 to far past the visible range.
-            let t = (j as f64 + 0.5) / 1000.0;
-            let sigma = 500.0 * t / (1.0 - t);
-            let limit = |lambda_nm: f64| sigma * sigma / (lambda_nm * lambda_nm + sigma * sigma);
-            let sum = |samples: &[SpectralSample]| {
-                samples.iter().map(|s| s.rgb_weight * limit(s.lambda_nm)).sum::<DVec3>()
-            };
-            worst = worst.max(spectrum.delta_e(sum(&nodes), sum(&spectrum.samples)));
+        let worst = |count: usize| {
+            let nodes = spectrum.smooth_nodes(count);
+            let mut worst = 0.0f64;
+            for j in 0..1000 {
+                // sigma from 0 to far past the visible range.
+                let t = (j as f64 + 0.5) / 1000.0;
+                let sigma = 500.0 * t / (1.0 - t);
+                let limit = |lambda_nm: f64| sigma * sigma / (lambda_nm * lambda_nm + sigma * sigma);
+                let sum = |samples: &[SpectralSample]| {
+                    samples.iter().map(|s| s.rgb_weight * limit(s.lambda_nm)).sum::<DVec3>()
+                };
+                worst = worst.max(spectrum.delta_e(sum(&nodes), sum(&spectrum.samples)));
+            }
+            worst
+        };
+        for count in [8, 12] {
+            eprintln!("{count} nodes: max dE2000 {:.1e}", worst(count));
         }
-        assert!(worst < 1e-3, "{worst}");
+        let chosen = worst(THIN_FILM_NODES);
+        eprintln!("{THIN_FILM_NODES} nodes: max dE2000 {chosen:.1e}");
+        assert!(chosen < 1e-3, "{chosen}");
     }
 
     #[test]
