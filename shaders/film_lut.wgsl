@@ -84,7 +84,8 @@ fn lut_thin_film(eta_film: f32, d_nm: f32, cos_theta: f32) -> FilmReflectance {
 
 // Whether some film of the run can be thin enough for the thin-film limit (`Prepared::thin_films`):
 // the scenes whose films are all thicker do without it: compiled in and never taken, the branch
-// made the built-in scene's frame 7-11% slower on llvmpipe (medians over 13 rounds in turns).
+// made the built-in scene's frame 7-11% slower on llvmpipe (a build without this constant, timed
+// in turns with the build before the limit: medians over 13 rounds).
 override LUT_THIN_FILM: bool = true;
 
 // Twin of `Lut::sample`: a bubble's film (air on both sides) denser than air and optically thinner
