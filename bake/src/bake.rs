@@ -38,7 +38,7 @@ pub fn bake_with_transform(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) ->
     // In a table of thick films, each row's texels past that row's own coherence limit take the
     // incoherent sum, within INCOHERENT_DE of their colour: near grazing incidence that is from a
     // few micrometres on, where the direct sum would take the closed form at every sample.
-    let columns: Vec<usize> = match &envelope {
+    let columns: Vec<usize> = match envelope.as_ref().filter(|_| transform::of_thick_films(spec)) {
         Some(envelope) => coherence::row_limits(spec, &spectrum, envelope)
             .into_iter()
             .map(|limit| match limit {

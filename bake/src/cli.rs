@@ -218,12 +218,16 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
                 with_progress(&base, |progress| bake::bake_with_transform(&base, progress));
             let points = accuracy::test_points(&base, args.points, args.seed);
             let reference = Spectrum::reference(base.illuminant);
-            // The bake's own transform serves the report when the bake's spectrum is the reference.
-            let error = if base.step_nm == 1.0 {
-                accuracy::measure_with(&lut, &reference, &transform, &points)
-            } else {
-                accuracy::measure(&lut, &reference, &points)
-            };
+            // The file is compressed on one core while the report measures on the others.
+            let (written, error) = rayon::join(
+                || lut_file::write_lut(&args.out, &lut),
+                // The bake's own transform serves the report when the bake's spectrum is the reference.
+                || match base.step_nm == 1.0 {
+                    true => accuracy::measure_with(&lut, &reference, &transform, &points),
+                    false => accuracy::measure(&lut, &reference, &points),
+                },
+            );
+            written?;
             (lut, error)
         }
         Some(de) if de > 0.0 => {
@@ -246,11 +250,11 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
                     t.lut.spec.height
                 );
             }
+            lut_file::write_lut(&args.out, &t.lut)?;
             (t.lut, t.error)
         }
         Some(de) => bail!("--max-error {de}: expected a positive dE2000"),
     };
-    lut_file::write_lut(&args.out, &lut)?;
     report(&args.out, &lut, &error)
 }
 

@@ -54,19 +54,25 @@ impl Envelope {
         if let Some((_, envelope)) = built.iter().find(|(samples, _)| *samples == spectrum.samples) {
             return envelope.clone();
         }
-        let envelope = Envelope::new(spectrum).map(Arc::new);
+        let envelope = Envelope::new(spectrum, f64::INFINITY).map(Arc::new);
         built.push((spectrum.samples.clone(), envelope.clone()));
         envelope
     }
 
-    fn new(spectrum: &Spectrum) -> Option<Envelope> {
+    /// The envelope sampled only up to `u_max` (and bounded by sum |s_j| / u^2 beyond): all that
+    /// a table whose harmonics read no further needs, at a fraction of `of`'s cost.
+    pub fn up_to(spectrum: &Spectrum, u_max: f64) -> Option<Envelope> {
+        Envelope::new(spectrum, u_max)
+    }
+
+    fn new(spectrum: &Spectrum, u_max: f64) -> Option<Envelope> {
         let kinks = Kinks::of(spectrum)?;
         let kinks_abs = kinks.abs_sum();
         let weight_abs: DVec3 = spectrum.samples.iter().map(|s| s.rgb_weight.abs()).sum();
         let (lo, hi) = kinks.span();
         // |F_c| turns at most as fast as the density's half-span: an eighth of a turn a sample.
         let du = std::f64::consts::PI / 8.0 / (0.5 * (hi - lo));
-        let u_far = (kinks_abs.max_element() / NEGLIGIBLE).sqrt();
+        let u_far = (kinks_abs.max_element() / NEGLIGIBLE).sqrt().min(u_max.max(du));
         let n = (u_far / du).ceil() as usize + 1;
         let magnitudes: Vec<DVec3> = kinks
             .sums::<1>(0.5 * (hi + lo), du, n)

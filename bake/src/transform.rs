@@ -281,10 +281,21 @@ const DIRECT_TEXEL_NS: f64 = 15.9e3;
 /// A texel of the direct sum on its own, without the row's stepped phasors.
 const LONE_TEXEL_NS: f64 = 23.1e3;
 
-/// Tables whose films reach past `sizing::COHERENCE_SEARCH_FROM_NM` truncate series by the
-/// spectrum's envelope (thick films need few harmonics); thinner ones do not need to.
+/// Whether a table's films reach past `sizing::COHERENCE_SEARCH_FROM_NM`, where its rows may end
+/// in the incoherent sum (Eq. 24).
+pub fn of_thick_films(spec: &LutSpec) -> bool {
+    spec.thickness_nm.1 > crate::sizing::COHERENCE_SEARCH_FROM_NM
+}
+
+/// The envelope that truncates a table's series (Eq. 21): that of `Envelope::of`, which sizing
+/// builds anyway, for tables of thick films; for thinner ones the envelope up to the farthest
+/// any harmonic can read, MAX_HARMONICS u_1 of the thickest film at normal incidence.
 pub fn envelope_for(spec: &LutSpec, spectrum: &Spectrum) -> Option<Arc<Envelope>> {
-    (spec.thickness_nm.1 > crate::sizing::COHERENCE_SEARCH_FROM_NM).then(|| Envelope::of(spectrum)).flatten()
+    if of_thick_films(spec) {
+        return Envelope::of(spectrum);
+    }
+    let phase_per_nm = 4.0 * std::f64::consts::PI * spec.stack.eta_film;
+    Envelope::up_to(spectrum, MAX_HARMONICS as f64 * phase_per_nm * spec.thickness_nm.1).map(Arc::new)
 }
 
 /// The harmonics of each row of a LUT of this spec, None where the row is summed directly, and
@@ -406,34 +417,52 @@ mod tests {
     }
 
     /// The transform against the direct sum: each within TAYLOR_TOLERANCE per unit of absolute
-    /// weight of Eq. 8 summed exactly, so within twice that of each other.
+    /// weight of Eq. 8 summed exactly, so within twice that of each other; with its series
+    /// truncated by the weight alone and by the envelope a table of these films samples
+    /// (`envelope_for`), which must cut some series short.
     #[test]
     fn transform_equals_the_direct_sum_within_its_bound() {
         let spectrum = Spectrum::reference(Illuminant::D65);
         let weight_abs: DVec3 = spectrum.samples.iter().map(|s| s.rgb_weight.abs()).sum();
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(12);
         let d_max = 4000.0;
         let u_max = MAX_HARMONICS as f64 * 4.0 * std::f64::consts::PI * 3.0 * d_max;
-        let transform = SpectralTransform::new(&spectrum, u_max, None);
-        let (mut worst, mut used) = (0.0f64, 0);
-        for _ in 0..3000 {
-            let stack = FilmStack {
-                eta_outer: rng.random_range(1.0..1.6),
-                eta_film: rng.random_range(1.0..3.0),
-                eta_inner: rng.random_range(1.0..2.0),
-            };
-            let cos_theta_1: f64 = rng.random_range(0.0..=1.0);
-            let d_nm = rng.random_range(0.0..d_max) * rng.random_range(0.0..1.0);
-            let film = stack.at(cos_theta_1);
-            let Some(h) = Harmonics::new(&film) else { continue };
-            let Some([got]) = transform.film_rgbs([&h], d_nm) else { continue };
-            used += 1;
-            let want = spectrum.film_rgb_at(&film, d_nm);
-            let error = ((got - want).abs() / weight_abs).max_element();
-            assert!(error <= 2.0 * TAYLOR_TOLERANCE, "{stack:?} cos {cos_theta_1} d {d_nm}: {got} vs {want}");
-            worst = worst.max(error);
+        let envelope = Envelope::up_to(&spectrum, u_max).map(Arc::new).expect("a spectrum of bins");
+        let mut transform = SpectralTransform::new(&spectrum, u_max, None);
+        for truncation in ["weight", "envelope"] {
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(12);
+            let (mut worst, mut used, mut harmonics, mut unenveloped) = (0.0f64, 0, 0, 0);
+            for _ in 0..3000 {
+                let stack = FilmStack {
+                    eta_outer: rng.random_range(1.0..1.6),
+                    eta_film: rng.random_range(1.0..3.0),
+                    eta_inner: rng.random_range(1.0..2.0),
+                };
+                let cos_theta_1: f64 = rng.random_range(0.0..=1.0);
+                let d_nm = rng.random_range(0.0..d_max) * rng.random_range(0.0..1.0);
+                let film = stack.at(cos_theta_1);
+                let Some(h) = Harmonics::new(&film) else { continue };
+                let Some([got]) = transform.film_rgbs([&h], d_nm) else { continue };
+                used += 1;
+                let u_1 = h.phase_per_nm * d_nm;
+                harmonics += h.count_at(u_1, transform.envelope.as_deref()).unwrap_or(0);
+                unenveloped += h.count_at(u_1, None).unwrap_or(0);
+                let want = spectrum.film_rgb_at(&film, d_nm);
+                let error = ((got - want).abs() / weight_abs).max_element();
+                assert!(
+                    error <= 2.0 * TAYLOR_TOLERANCE,
+                    "{truncation}: {stack:?} cos {cos_theta_1} d {d_nm}: {got} vs {want}"
+                );
+                worst = worst.max(error);
+            }
+            eprintln!(
+                "transform against the direct sum, truncated by the {truncation}: {used} films, \
+                 {harmonics} harmonics ({unenveloped} without the envelope), worst {worst:.2e} per unit weight"
+            );
+            assert!(used > 2000, "{used}");
+            if truncation == "envelope" {
+                assert!(harmonics < unenveloped * 3 / 4, "{harmonics} of {unenveloped}");
+            }
+            transform.envelope = Some(envelope.clone());
         }
-        eprintln!("transform against the direct sum: {used} films, worst {worst:.2e} per unit weight");
-        assert!(used > 2000, "{used}");
     }
 }
