@@ -66,8 +66,9 @@ struct Params {
     lut_cos: vec2<f32>,
     env_first_level: f32,
     pad0: u32,
-    pad1: u32,
-    pad2: u32,
+    lut_band_size: vec2<u32>,
+    // m_b of runtime/MODEL.md Eq. M8, one column a band.
+    band_colours: mat4x3<f32>,
 }
 
 struct Bubble {
@@ -105,6 +106,7 @@ struct BvhNode {
 @group(0) @binding(6) var<storage, read_write> output: array<u32>;
 @group(0) @binding(7) var<storage, read> tiles: array<u32>;
 @group(0) @binding(8) var<storage, read> nodes: array<BvhNode>;
+@group(0) @binding(9) var lut_band_texture: texture_2d_array<u32>;
 
 const MAX_CROSSINGS: u32 = 32u;
 // Twin of `layout::NO_BUBBLE`.
@@ -210,11 +212,12 @@ struct Weight {
     p: vec3<f32>,
     u: vec3<f32>,
     s_axis: vec3<f32>,
+    bands: Bands,
 }
 
 // Twin of `Weight::DETECTOR`.
 fn detector_weight() -> Weight {
-    return Weight(vec3<f32>(1.0), vec3<f32>(1.0), vec3<f32>(0.0), vec3<f32>(0.0));
+    return Weight(vec3<f32>(1.0), vec3<f32>(1.0), vec3<f32>(0.0), vec3<f32>(0.0), bands_none());
 }
 
 // Twin of `Weight::turned` (Eq. M2): (w_Q, w_U) turned by 2 phi, for light travelling along -dir.
@@ -230,7 +233,11 @@ fn weight_turned(w: Weight, s_axis: vec3<f32>, dir: vec3<f32>, diagonal: bool) -
     let q0 = 0.5 * (w.s - w.p);
     let q = q0 * cos_2phi - w.u * sin_2phi;
     let u = select(vec3<f32>(0.0), q0 * sin_2phi + w.u * cos_2phi, diagonal);
-    return Weight(i + q, i - q, u, s_axis);
+    var bands = w.bands;
+    if SPECTRAL_BANDS {
+        bands = bands_turned(w.bands, cos_2phi);
+    }
+    return Weight(i + q, i - q, u, s_axis, bands);
 }
 
 // Twin of `polarisation::Diattenuation`: what a crossing passes of s, of p and of w_U.
@@ -238,11 +245,16 @@ struct Diattenuation {
     s: vec3<f32>,
     p: vec3<f32>,
     x: vec3<f32>,
+    bands: Bands,
 }
 
 // Twin of `Weight::times`.
 fn weight_times(w: Weight, f: Diattenuation) -> Weight {
-    return Weight(w.s * f.s, w.p * f.p, w.u * f.x, w.s_axis);
+    var bands = w.bands;
+    if SPECTRAL_BANDS {
+        bands = bands_times(w.bands, f.bands);
+    }
+    return Weight(w.s * f.s, w.p * f.p, w.u * f.x, w.s_axis, bands);
 }
 
 // Twin of `polarisation::diagonal_sign`: the sign of a film's r_s conj(r_p) with no retardance,
@@ -251,9 +263,21 @@ fn diagonal_sign(cos_theta: f32, film_ior: f32) -> f32 {
     return select(1.0, -1.0, cos_theta * cos_theta * (1.0 + film_ior * film_ior) > 1.0);
 }
 
+// Twin of `Weight::filters`: the weights, corrected by the bands where they are carried (Eq. M9).
+fn weight_filters(w: Weight) -> FilmReflectance {
+    if SPECTRAL_BANDS {
+        return FilmReflectance(w.s + bands_correction_s(w.bands), w.p + bands_correction_p(w.bands));
+    }
+    return FilmReflectance(w.s, w.p);
+}
+
 // Twin of `Weight::of` (Eq. M3).
 fn weight_of(w: Weight, l: vec3<f32>) -> vec3<f32> {
-    return 0.5 * (w.s + w.p) * l;
+    var f = 0.5 * (w.s + w.p);
+    if SPECTRAL_BANDS {
+        f += bands_correction_mean(w.bands);
+    }
+    return f * l;
 }
 
 // Twin of `S_AXIS_MIN`.
@@ -268,6 +292,7 @@ struct Shaded {
     s_axis: vec3<f32>,
     diagonal_sign: f32,
     spread_gain: f32,
+    band_means: BandMeans,
 }
 
 // Twin of `Tracer::shade`.
@@ -293,8 +318,12 @@ fn shade_crossing(origin: vec3<f32>, dir: vec3<f32>, hit: Crossing, footprint: f
     if length(s_axis) > S_AXIS_MIN {
         unit_s_axis = normalize(s_axis);
     }
+    var band_means = bands_none().means;
+    if SPECTRAL_BANDS {
+        band_means = band_sample(b.film_layer, d_nm, cos_theta);
+    }
     return Shaded(point, dir, reflected, d_nm, reflectance, unit_s_axis, diagonal_sign(cos_theta, b.film_ior),
-        2.0 * footprint / b.radius);
+        2.0 * footprint / b.radius, band_means);
 }
 
 // Twin of `Shaded::capped`.
@@ -320,7 +349,14 @@ fn split_weight(s: Shaded, w: Weight) -> Split {
         x_r = s.diagonal_sign * sqrt(max(r.s * r.p, vec3<f32>(0.0)));
         x_t = sqrt(max(t.s * t.p, vec3<f32>(0.0)));
     }
-    return Split(weight_times(turned, Diattenuation(r.s, r.p, x_r)), weight_times(turned, Diattenuation(t.s, t.p, x_t)));
+    var b_r = bands_none();
+    var b_t = bands_none();
+    if SPECTRAL_BANDS {
+        b_r = bands_reflected(s.band_means);
+        b_t = bands_passed(b_r);
+    }
+    return Split(weight_times(turned, Diattenuation(r.s, r.p, x_r, b_r)),
+        weight_times(turned, Diattenuation(t.s, t.p, x_t, b_t)));
 }
 
 // Twin of `self_offset`.
@@ -444,6 +480,7 @@ fn trace_reflected(ray: Ray, onward: ptr<function, Onward>) -> vec3<f32> {
     // The rest (Eq. M5) takes the mean reflectance of the crossings followed in the bubble it
     // ends in.
     var sum = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
+    var band_sum = BandMeans(vec4<f32>(0.0), vec4<f32>(0.0));
     var bounces = 0.0;
     for (var k = 0u; k < REFLECTED_BOUNCES; k++) {
         if weight_largest(w) < REFLECTED_CUT {
@@ -458,6 +495,7 @@ fn trace_reflected(ray: Ray, onward: ptr<function, Onward>) -> vec3<f32> {
         radiance += trace_on(Ray(s.point, dir, spread, hit.bubble, split.transmitted), self_offset(hit.bubble), onward);
         if hit.bubble != from_bubble {
             sum = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
+            band_sum = BandMeans(vec4<f32>(0.0), vec4<f32>(0.0));
             bounces = 0.0;
         }
         origin = s.point;
@@ -467,11 +505,15 @@ fn trace_reflected(ray: Ray, onward: ptr<function, Onward>) -> vec3<f32> {
         w = split.reflected;
         let r = capped_reflectance(s);
         sum = FilmReflectance(sum.s + r.s, sum.p + r.p);
+        if SPECTRAL_BANDS {
+            band_sum = BandMeans(band_sum.s + s.band_means.s, band_sum.p + s.band_means.p);
+        }
         bounces += 1.0;
     }
     if CHORD_REST {
         let mean = FilmReflectance(sum.s / bounces, sum.p / bounces);
-        return radiance + chord_rest(origin, dir, spread, from_bubble, mean, w);
+        let band_mean = BandMeans(band_sum.s / bounces, band_sum.p / bounces);
+        return radiance + chord_rest(origin, dir, spread, from_bubble, mean, band_mean, w);
     }
     return radiance + weight_of(w, env_lookup(dir, spread));
 }
@@ -495,7 +537,8 @@ fn chord_mean(dir: vec3<f32>, across: vec3<f32>, cos_alpha: f32, sin_alpha: f32,
 }
 
 // Twin of `Tracer::chord_rest` (Eq. M5).
-fn chord_rest(origin: vec3<f32>, dir: vec3<f32>, start_spread: f32, b: u32, r: FilmReflectance, weight: Weight) -> vec3<f32> {
+fn chord_rest(origin: vec3<f32>, dir: vec3<f32>, start_spread: f32, b: u32, r: FilmReflectance, r_bands: BandMeans,
+    weight: Weight) -> vec3<f32> {
     let bubble = bubbles[b];
     let offset = self_offset(b);
     let t = shell_crossing(bubble, origin, dir, offset);
@@ -515,8 +558,14 @@ fn chord_rest(origin: vec3<f32>, dir: vec3<f32>, start_spread: f32, b: u32, r: F
     var w = weight;
     var radiance = vec3<f32>(0.0);
     // The exits reach the environment alone, which reads no w_U (Eq. M3): it is not carried.
-    let rest_passed = Diattenuation(vec3<f32>(1.0) - r.s, vec3<f32>(1.0) - r.p, vec3<f32>(0.0));
-    let rest_reflected = Diattenuation(r.s, r.p, vec3<f32>(0.0));
+    var b_r = bands_none();
+    var b_t = bands_none();
+    if SPECTRAL_BANDS {
+        b_r = bands_reflected(r_bands);
+        b_t = bands_passed(b_r);
+    }
+    let rest_passed = Diattenuation(vec3<f32>(1.0) - r.s, vec3<f32>(1.0) - r.p, vec3<f32>(0.0), b_t);
+    let rest_reflected = Diattenuation(r.s, r.p, vec3<f32>(0.0), b_r);
     for (var k = 0u; k < CHORD_EXITS; k++) {
         if weight_largest(w) < REFLECTED_CUT {
             return radiance + weight_of(w, env_lookup(exit, spread));
@@ -531,7 +580,8 @@ fn chord_rest(origin: vec3<f32>, dir: vec3<f32>, start_spread: f32, b: u32, r: F
     let across_k = across * turn.x - dir * turn.y;
     let mean_s = chord_mean(exit, across_k, cos_alpha, sin_alpha, (r.s.x + r.s.y + r.s.z) / 3.0, spread);
     let mean_p = chord_mean(exit, across_k, cos_alpha, sin_alpha, (r.p.x + r.p.y + r.p.z) / 3.0, spread);
-    return radiance + 0.5 * (w.s * env_lookup(mean_s.dir, mean_s.spread) + w.p * env_lookup(mean_p.dir, mean_p.spread));
+    let f = weight_filters(w);
+    return radiance + 0.5 * (f.s * env_lookup(mean_s.dir, mean_s.spread) + f.p * env_lookup(mean_p.dir, mean_p.spread));
 }
 
 struct Primary {

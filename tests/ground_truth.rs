@@ -478,6 +478,19 @@ fn the_lut_path_against_the_truth_in_each_primaries() {
     }
 }
 
+/// The first two image scenes with 150 to 900 nm of five-octave noise for a film, each with its
+/// 1 nm ground truth and pixel classes.
+fn varying_films() -> impl Iterator<Item = (ImageScene, Frame, Vec<Option<f32>>)> {
+    image_scenes().into_iter().take(2).map(|mut scene| {
+        let b = &mut scene.scene.bubbles[0];
+        (b.thickness_min_nm, b.thickness_max_nm, b.noise_scale, b.noise_octaves, b.drainage) =
+            (150.0, 900.0, 1.6, 5, 0.35);
+        let truth = image_settings(FilmMethod::Spectral(None), Transport::DEFAULT);
+        let (truth, classes) = render(&scene, &truth, Path::Truth);
+        (scene, truth, classes)
+    })
+}
+
 #[test]
 fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
     // The five scenes' films are uniform, where the rest's exits (Eq. M5) are the series itself.
@@ -491,12 +504,7 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
     // by 0.014 (2.532 against 2.518). One bounce and the rest: rim 10.0 and 3.3. The bounces read
     // the film at their own crossings, so 6 do better than 2 under the lobes (interior 0.36, rim
     // 1.68) and the same under the two-tone sky (2.53, 5.06).
-    for mut scene in image_scenes().into_iter().take(2) {
-        let b = &mut scene.scene.bubbles[0];
-        (b.thickness_min_nm, b.thickness_max_nm, b.noise_scale, b.noise_octaves, b.drainage) =
-            (150.0, 900.0, 1.6, 5, 0.35);
-        let truth = image_settings(FilmMethod::Spectral(None), Transport::DEFAULT);
-        let (truth, classes) = render(&scene, &truth, Path::Truth);
+    for (scene, truth, classes) in varying_films() {
         let default = Transport::DEFAULT;
         let six = Transport { reflected_bounces: 6, ..default };
         let [rest, whole, rest_6, whole_6, one_bounce] = [
@@ -645,7 +653,7 @@ fn the_real_time_cross_terms_are_close_to_the_films_own() {
             }
             let rgb = spectrum.film_rgb_polarised_at(&film, d_nm).map(|c| c.as_vec3());
             let sign = diagonal_sign(cos_theta as f32, stack.eta_film as f32);
-            let (reflected, passed) = Diattenuation::reflected_and_passed(rgb, Some(sign));
+            let (reflected, passed) = Diattenuation::reflected_and_passed(rgb, Some(sign), None);
             let difference =
                 (reflected.x.as_dvec3() - r_cross).abs().max((passed.x.as_dvec3() - t_cross).abs());
             differences.push(difference.max_element());
@@ -655,4 +663,65 @@ fn the_real_time_cross_terms_are_close_to_the_films_own() {
     let at = |q: f64| differences[((differences.len() - 1) as f64 * q) as usize];
     eprintln!("median {:.4}, p90 {:.4}, p99 {:.4}, max {:.4}", at(0.5), at(0.9), at(0.99), at(1.0));
     assert!(at(0.5) <= 0.01 && at(0.9) <= 0.03, "{:?}", [at(0.5), at(0.9), at(0.99)]);
+}
+
+/// With the spectral bands (Eq. M7-M9) the products of film colours along a path are corrected,
+/// and the LUT path meets the aims in every scene, the two-tone sky's interior (1.014 without)
+/// included, on both twins, and no scene's interior p99 is worse than without them (measured on
+/// the CPU twin, interior p99 without / with: 1.014 / 0.918, 0.202 / 0.148, 0.805 / 0.751,
+/// 0.525 / 0.378, 0.942 / 0.675; rim 1.767 / 1.342, 0.246 / 0.250, 0.873 / 0.669, 0.666 / 0.480,
+/// 1.007 / 0.886: the lobes' rim, far inside its aim, moves by 0.004).
+#[test]
+fn the_spectral_bands_bring_the_lut_path_within_the_aims() {
+    eprintln!("| scene | path | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
+    for (scene, (truth, classes)) in image_scenes().iter().zip(truths()) {
+        let plain = image_settings(FilmMethod::Lut, Transport::DEFAULT);
+        let bands = image_settings(FilmMethod::Lut, Transport { bands: true, ..Transport::DEFAULT });
+        let (without, _) = render(scene, &plain, Path::RealTimeCpu);
+        let (cpu, _) = render(scene, &bands, Path::RealTimeCpu);
+        let (gpu, _) = render(scene, &bands, Path::Gpu);
+        let before = image_error(&without, truth, classes, 1.0, Primaries::Rec709);
+        eprintln!("{}", row(&format!("{} | lut, CPU", scene.name), &before));
+        for (path, frame) in [("lut, spectral bands, CPU", &cpu), ("lut, spectral bands, GPU", &gpu)] {
+            let e = image_error(frame, truth, classes, 1.0, Primaries::Rec709);
+            eprintln!("{}", row(&format!("{} | {path}", scene.name), &e));
+            assert!(
+                e.interior.p99 <= 1.0 && e.rim.p99 <= 2.0 && e.luminance_bias.abs() <= 0.005,
+                "{} | {path}: {e:?}",
+                scene.name
+            );
+        }
+        let after = image_error(&cpu, truth, classes, 1.0, Primaries::Rec709);
+        assert!(
+            after.interior.p99 <= before.interior.p99,
+            "{}: {after:?} against {before:?} without the bands",
+            scene.name
+        );
+        let twins = image_error(&gpu, &cpu, classes, 1.0, Primaries::Rec709);
+        eprintln!("{}", row(&format!("{} | GPU against CPU", scene.name), &twins));
+        assert!(twins.interior.p99 <= 0.1 && twins.rim.p99 <= 0.1, "{}: {twins:?}", scene.name);
+    }
+}
+
+/// Over a film that varies (the films of `the_rest_of_a_chord_series_helps_where_the_film_varies`),
+/// outside the aims, the bands help too: measured interior p99 without / with 2.532 / 1.794
+/// (two-tone sky) and 0.522 / 0.422 (lobes), rim 5.023 / 3.860 and 1.923 / 1.914.
+#[test]
+fn the_spectral_bands_help_where_the_film_varies() {
+    for (scene, truth, classes) in varying_films() {
+        let [without, with] = [false, true].map(|bands| {
+            let lut = image_settings(FilmMethod::Lut, Transport { bands, ..Transport::DEFAULT });
+            let e = image_error(
+                &render(&scene, &lut, Path::RealTimeCpu).0,
+                &truth,
+                &classes,
+                1.0,
+                Primaries::Rec709,
+            );
+            eprintln!("{}", row(&format!("{}, varying film | spectral bands {bands}", scene.name), &e));
+            e
+        });
+        assert!(with.interior.p99 < without.interior.p99, "{}: {with:?} against {without:?}", scene.name);
+        assert!(with.rim.p99 <= without.rim.p99, "{}: {with:?} against {without:?}", scene.name);
+    }
 }

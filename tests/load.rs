@@ -3,8 +3,9 @@
 use glam::Vec3;
 use thinfilm_render::film::FilmMethod;
 use thinfilm_render::frame::Aov;
-use thinfilm_render::prepare::{Prepared, MAX_BUBBLES, MAX_IMAGE_SIDE};
+use thinfilm_render::prepare::{Prepared, Settings, MAX_BUBBLES, MAX_IMAGE_SIDE};
 use thinfilm_render::scene::Scene;
+use thinfilm_render::trace::Transport;
 use thinfilm_tests::{gpu, render_gpu, render_on_cpu, settings};
 
 #[test]
@@ -34,6 +35,15 @@ fn sizes_beyond_the_device_are_refused_with_its_limit() {
         .err()
         .unwrap();
     assert!(error.to_string().contains("--samples 5000: expected 1..=1024"), "{error}");
+}
+
+#[test]
+fn spectral_bands_without_a_lut_are_refused() {
+    let spectral = settings(64, 36, 1, FilmMethod::Spectral(Some(16)), Aov::Beauty);
+    let bands = Settings { transport: Transport { bands: true, ..Transport::DEFAULT }, ..spectral };
+    let error = Prepared::new(&Scene::builtin(), &bands).err().expect("refused").to_string();
+    assert!(error.contains("--spectral-bands with --film spectral:16"), "{error}");
+    assert!(error.contains("use --film lut"), "{error}");
 }
 
 #[test]

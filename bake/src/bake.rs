@@ -31,15 +31,25 @@ pub fn bake(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> Lut {
 /// `bake`, and the transform it built (`SpectralTransform::for_lut` of `spectrum_for(spec)`),
 /// for an error report to reuse.
 pub fn bake_with_transform(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) -> (Lut, SpectralTransform) {
-    let spectrum = spectrum_for(spec);
-    let envelope = transform::envelope_for(spec, &spectrum);
+    let (texels, transform) = bake_spectrum(spec, &spectrum_for(spec), progress);
+    (Lut::new(*spec, texels), transform)
+}
+
+/// The texels of a table over `spec`'s grid of the sum over `spectrum`'s samples, whatever their
+/// weights mean (`bands::BandTables` sums band means with it), and the transform built for it.
+pub fn bake_spectrum(
+    spec: &LutSpec,
+    spectrum: &Spectrum,
+    progress: &(dyn Fn(usize) + Sync),
+) -> (Vec<Polarised<[f32; 3]>>, SpectralTransform) {
+    let envelope = transform::envelope_for(spec, spectrum);
     let done = AtomicUsize::new(0);
     let white: DVec3 = spectrum.samples.iter().map(|s| s.rgb_weight).sum();
     // In a table of thick films, each row's texels past that row's own coherence limit take the
     // incoherent sum, within INCOHERENT_DE of their colour: near grazing incidence that is from a
     // few micrometres on, where the direct sum would take the closed form at every sample.
     let columns: Vec<usize> = match envelope.as_ref().filter(|_| transform::of_thick_films(spec)) {
-        Some(envelope) => coherence::row_limits(spec, &spectrum, envelope)
+        Some(envelope) => coherence::row_limits(spec, spectrum, envelope)
             .into_iter()
             .map(|limit| match limit {
                 Some(limit) => (0..spec.width).take_while(|&i| spec.thickness_at(i) < limit).count().max(1),
@@ -48,7 +58,7 @@ pub fn bake_with_transform(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) ->
             .collect(),
         None => vec![spec.width; spec.height],
     };
-    let (harmonics, reach) = transform::lut_rows(spec, &spectrum, envelope.as_deref(), &columns);
+    let (harmonics, reach) = transform::lut_rows(spec, spectrum, envelope.as_deref(), &columns);
     let finish_row = |row: usize, mut rgb: Vec<Polarised<DVec3>>| -> Row {
         let incoherent = coherence::incoherent(&spec.stack, spec.cos_at(row)).map(|r| white * r);
         rgb.resize(spec.width, incoherent);
@@ -63,12 +73,12 @@ pub fn bake_with_transform(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) ->
     // each, so that both cores share them while the transform's table is built.
     let direct: Vec<usize> = (0..spec.height).filter(|&row| harmonics[row].is_none()).collect();
     let (transform, direct_rows): (SpectralTransform, Vec<Row>) = rayon::join(
-        || SpectralTransform::new(&spectrum, reach, envelope),
+        || SpectralTransform::new(spectrum, reach, envelope),
         || {
             direct
                 .par_iter()
                 .with_max_len(1)
-                .map(|&row| finish_row(row, bake_row(spec, &spectrum, spec.cos_at(row), columns[row])))
+                .map(|&row| finish_row(row, bake_row(spec, spectrum, spec.cos_at(row), columns[row])))
                 .collect()
         },
     );
@@ -80,11 +90,11 @@ pub fn bake_with_transform(spec: &LutSpec, progress: &(dyn Fn(usize) + Sync)) ->
         if let Some(h) = h {
             *texels = Some(finish_row(
                 row,
-                transform_row(spec, &spectrum, &transform, spec.cos_at(row), h, columns[row]),
+                transform_row(spec, spectrum, &transform, spec.cos_at(row), h, columns[row]),
             ));
         }
     });
-    (Lut::new(*spec, rows.into_iter().flatten().flatten().collect()), transform)
+    (rows.into_iter().flatten().flatten().collect(), transform)
 }
 
 /// One row of constant cos(theta_1) by the transform (Eq. 20), the film's harmonics given.

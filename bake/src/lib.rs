@@ -6,6 +6,7 @@ pub mod accuracy;
 pub mod airy;
 pub mod atomic_file;
 pub mod bake;
+pub mod bands;
 pub mod belcour;
 pub mod cie;
 pub mod coherence;

@@ -135,6 +135,13 @@ struct Args {
     /// the truth there (runtime/MODEL.md Eq. M6).
     #[arg(long)]
     no_onward_reflections: bool,
+    /// Real-time path, with the LUT: correct the products of film colours along each ray (the
+    /// colour of light that has crossed several films is not the product of their colours) by
+    /// the films' mean reflectances over four bands of the spectrum, baked at start-up (about
+    /// 0.1 s) into tables beside the LUT; closer to the ground truth, about 14% slower a frame on
+    /// the built-in scene (runtime/MODEL.md Eq. M7-M9)
+    #[arg(long)]
+    spectral_bands: bool,
     /// Benchmark: render the frames (--frames, default 100) without writing images, then print
     /// start-up times and one line of key=value results (median and p95 ms per frame, resident
     /// memory after the first tenth of the frames and at the end, ...).
@@ -183,6 +190,7 @@ pub fn run() -> Result<()> {
             reflected_bounces: args.reflected_bounces,
             chord_rest: !args.no_chord_rest,
             onward_reflections: !args.no_onward_reflections,
+            bands: args.spectral_bands,
         },
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };

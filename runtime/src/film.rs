@@ -2,6 +2,7 @@
 //! the shader computes it (`shaders/film_lut.wgsl`, `film_spectral.wgsl`, `film_belcour.wgsl`).
 
 use glam::Vec3;
+use thinfilm_bake::bands::{BandMeans, BandTables};
 use thinfilm_bake::belcour::belcour_rgb;
 use thinfilm_bake::lut::Lut;
 pub use thinfilm_bake::method::{FilmMethod, CONSTANT_REFLECTANCE};
@@ -9,8 +10,9 @@ use thinfilm_bake::{FilmStack, Polarised, Spectrum};
 
 /// The films of a scene, one per distinct film index ("layer"), ready to shade.
 pub enum FilmShading<'a> {
-    /// One LUT per layer, all of one spec (they share the shader's texture array).
-    Lut(&'a [Lut]),
+    /// One LUT per layer, all of one spec (they share the shader's texture array), and the band
+    /// tables of each layer where the bands are carried (else none).
+    Lut { luts: &'a [Lut], bands: &'a [BandTables] },
     /// One stack per layer, and the wavelength samples to sum (f64, the reference).
     Spectral { stacks: &'a [FilmStack], spectrum: &'a Spectrum },
     /// One stack per layer, coloured by Belcour & Barla's analytic integration (f64).
@@ -25,7 +27,9 @@ impl FilmShading<'_> {
     pub fn reflectance(&self, layer: u32, d_nm: f32, cos_theta: f32) -> Polarised<Vec3> {
         let both = |rgb: Vec3| Polarised { s: rgb, p: rgb };
         match self {
-            FilmShading::Lut(luts) => luts[layer as usize].sample(d_nm, cos_theta).map(Vec3::from_array),
+            FilmShading::Lut { luts, .. } => {
+                luts[layer as usize].sample(d_nm, cos_theta).map(Vec3::from_array)
+            }
             FilmShading::Spectral { stacks, spectrum } => spectrum
                 .film_rgb_polarised_at(&stacks[layer as usize].at(cos_theta as f64), d_nm as f64)
                 .map(|rgb| rgb.as_vec3()),
@@ -33,6 +37,14 @@ impl FilmShading<'_> {
                 both(belcour_rgb(&stacks[layer as usize], d_nm as f64, cos_theta as f64).as_vec3())
             }
             FilmShading::Constant(rgb) => both(*rgb),
+        }
+    }
+
+    /// The band means of film `layer` (Eq. M7), where its band tables are held.
+    pub fn band_means(&self, layer: u32, d_nm: f32, cos_theta: f32) -> Option<BandMeans> {
+        match self {
+            FilmShading::Lut { bands, .. } => bands.get(layer as usize).map(|b| b.sample(d_nm, cos_theta)),
+            _ => None,
         }
     }
 

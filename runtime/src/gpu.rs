@@ -8,7 +8,8 @@ use crate::prepare::Prepared;
 use crate::reuse::Reuse;
 use bytemuck::Zeroable;
 use std::sync::mpsc;
-use thinfilm_bake::lut::Precision;
+use thinfilm_bake::bands::{BandMeans, BandTables};
+use thinfilm_bake::lut::{Lut, Precision};
 use thinfilm_bake::Polarised;
 
 /// The shader, as the runtime loads it: the files are concatenated (WGSL declarations may come
@@ -18,6 +19,7 @@ pub const SHADER_SOURCE: &str = concat!(
     include_str!("../../shaders/noise.wgsl"),
     include_str!("../../shaders/env.wgsl"),
     include_str!("../../shaders/film_lut.wgsl"),
+    include_str!("../../shaders/bands.wgsl"),
     include_str!("../../shaders/film_spectral.wgsl"),
     include_str!("../../shaders/film_belcour.wgsl"),
 );
@@ -186,11 +188,14 @@ impl<'g> GpuRenderer<'g> {
         let env = reuse.env(&prepared.env.levels, || upload_env(gpu, prepared));
         let env_view = env.create_view(&Default::default());
         let env_sampler = env_sampler(device);
-        let lut = reuse.luts(&prepared.luts, || upload_luts(gpu, prepared));
-        let lut_view = lut.create_view(&wgpu::TextureViewDescriptor {
+        let array_view = wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
-        });
+        };
+        let lut = reuse.luts(&prepared.luts, || upload_luts(gpu, &prepared.luts));
+        let lut_view = lut.create_view(&array_view);
+        // The band tables have a layer a film, fewer than the LUT's: within the limit it passed.
+        let band_view = upload_bands(gpu, &prepared.bands).create_view(&array_view);
         let (width, height) = (prepared.view.width, prepared.view.height);
         let half = prepared.output_is_half();
         let words = output_words(prepared);
@@ -223,6 +228,7 @@ impl<'g> GpuRenderer<'g> {
                 (6, output.as_entire_binding()),
                 (7, tiles.as_entire_binding()),
                 (8, nodes.as_entire_binding()),
+                (9, texture(&band_view)),
             ];
             let bind_group = bind_group(device, &layout.0, resources);
             passes.push(TilePass { pipeline, bind_group, groups });
@@ -283,6 +289,7 @@ pub fn shader_constants(prepared: &Prepared) -> Vec<(&'static str, f64)> {
         ("ONWARD_REFLECTIONS", prepared.transport.onward_reflections as u8 as f64),
         ("LUT_HALF", (prepared.luts[0].spec.precision == Precision::Half) as u8 as f64),
         ("LUT_THIN_FILM", prepared.thin_films as u8 as f64),
+        ("SPECTRAL_BANDS", !prepared.bands.is_empty() as u8 as f64),
     ]
 }
 
@@ -321,7 +328,7 @@ pub fn read_buffer<T>(
 }
 
 /// The tracer's bindings by number, shared by its two entry points (each uses only some of them).
-fn trace_bindings() -> [wgpu::BindingType; 9] {
+fn trace_bindings() -> [wgpu::BindingType; 10] {
     use wgpu::{BindingType as B, BufferBindingType as Buf};
     let buffer = |ty| B::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
     let texture = |filterable, view_dimension| B::Texture {
@@ -330,20 +337,22 @@ fn trace_bindings() -> [wgpu::BindingType; 9] {
         multisampled: false,
     };
     let read = Buf::Storage { read_only: true };
+    let tables = B::Texture {
+        sample_type: wgpu::TextureSampleType::Uint,
+        view_dimension: wgpu::TextureViewDimension::D2Array,
+        multisampled: false,
+    };
     [
         buffer(Buf::Uniform),
         buffer(read),
         texture(true, wgpu::TextureViewDimension::D2),
         B::Sampler(wgpu::SamplerBindingType::Filtering),
-        B::Texture {
-            sample_type: wgpu::TextureSampleType::Uint,
-            view_dimension: wgpu::TextureViewDimension::D2Array,
-            multisampled: false,
-        },
+        tables,
         buffer(read),
         buffer(Buf::Storage { read_only: false }),
         buffer(read),
         buffer(read),
+        tables,
     ]
 }
 
@@ -515,6 +524,32 @@ fn lut_words(t: &Polarised<[f32; 3]>, precision: Precision) -> [[u32; 4]; 2] {
     }
 }
 
+/// A film's four band means for s and for p (`BandMeans`) as the words of one `Rgba32Uint`
+/// texel, two halves a word, as `band_texel` unpacks them.
+fn band_words(m: &BandMeans) -> [u32; 4] {
+    let pack = |lo: f32, hi: f32| {
+        half::f16::from_f32(lo).to_bits() as u32 | (half::f16::from_f32(hi).to_bits() as u32) << 16
+    };
+    [pack(m.s[0], m.s[1]), pack(m.s[2], m.s[3]), pack(m.p[0], m.p[1]), pack(m.p[2], m.p[3])]
+}
+
+/// The films' band tables as layers of one texture array, one a film (`band_words`), or 2x2
+/// texels of nothing where the bands are not carried (the shader binds a table whatever it reads).
+pub fn upload_bands(gpu: &Gpu, bands: &[BandTables]) -> wgpu::Texture {
+    let (width, height) = bands.first().map_or((2, 2), |b| (b.tables[0].spec.width, b.tables[0].spec.height));
+    let texture = table_array(
+        gpu,
+        "band tables",
+        (width, height),
+        lut_layers(bands.len(), Precision::Half, width, height),
+    );
+    for (film, tables) in bands.iter().enumerate() {
+        let words: Vec<[u32; 4]> = tables.texels().map(|m| band_words(&m)).collect();
+        write_texels(gpu, &texture, (0, film as u32), bytemuck::cast_slice(&words), (width, height), 16);
+    }
+    texture
+}
+
 /// Texture layers a film takes (`lut_words`).
 fn lut_layers_per_film(precision: Precision) -> u32 {
     match precision {
@@ -523,27 +558,27 @@ fn lut_layers_per_film(precision: Precision) -> u32 {
     }
 }
 
-/// All films' LUTs as layers of one `Rgba32Uint` texture array (`lut_words`), read with
-/// `textureLoad` and filtered in the shader.
-pub fn upload_luts(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
-    let spec = prepared.luts[0].spec;
-    let size = wgpu::Extent3d {
-        width: spec.width as u32,
-        height: spec.height as u32,
-        depth_or_array_layers: lut_layers(prepared.luts.len(), spec.precision, spec.width, spec.height),
-    };
-    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("lut"),
-        size,
+/// An `Rgba32Uint` texture array of `layers`, read with `textureLoad` and filtered in the shader.
+fn table_array(gpu: &Gpu, label: &str, (width, height): (usize, usize), layers: u32) -> wgpu::Texture {
+    gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: width as u32, height: height as u32, depth_or_array_layers: layers },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: wgpu::TextureFormat::Rgba32Uint,
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
-    });
+    })
+}
+
+/// All films' LUTs as layers of one texture array (`lut_words`).
+pub fn upload_luts(gpu: &Gpu, luts: &[Lut]) -> wgpu::Texture {
+    let spec = luts[0].spec;
+    let layers = lut_layers(luts.len(), spec.precision, spec.width, spec.height);
+    let texture = table_array(gpu, "lut", (spec.width, spec.height), layers);
     let per_film = lut_layers_per_film(spec.precision);
-    for (film, lut) in prepared.luts.iter().enumerate() {
+    for (film, lut) in luts.iter().enumerate() {
         let words: Vec<[[u32; 4]; 2]> = lut.texels.iter().map(|t| lut_words(t, spec.precision)).collect();
         for part in 0..per_film as usize {
             let layer: Vec<[u32; 4]> = words.iter().map(|w| w[part]).collect();

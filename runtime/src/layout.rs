@@ -2,6 +2,7 @@
 //! the tests below check sizes and offsets through naga.
 
 use bytemuck::{Pod, Zeroable};
+use thinfilm_bake::bands::SPECTRAL_BANDS;
 use thinfilm_bake::spectral::SpectralSample;
 
 /// One bubble as the tracer sees it (WGSL `Bubble`).
@@ -56,8 +57,11 @@ pub struct Params {
     pub lut_cos: [f32; 2],
     /// The full pyramid's index of the first level uploaded (`EnvMap::first_level`).
     pub env_first_level: f32,
-    /// WGSL pads the struct to 16-byte multiples.
-    pub _pad: [u32; 3],
+    pub _pad: u32,
+    /// The band tables' samples (`Prepared::band_luts`).
+    pub lut_band_size: [u32; 2],
+    /// m_b of runtime/MODEL.md Eq. M8, one column (padded to 16 bytes) a band.
+    pub band_colours: [[f32; 4]; SPECTRAL_BANDS],
 }
 
 /// `BvhNode::bubble` of an inner node.
@@ -133,8 +137,8 @@ mod tests {
         let mut rust = offsets!(Params: origin, tan_half_fov_y, forward, aspect, right, pixel_angle, up, time, width,
             height, samples, aov, node_count, env_max_level, env_scale, env_texel_angle, env_rotation,
             tiles_x, spectral_count, lut_size, lut_axes, lut_thickness_nm, lut_cos, env_first_level);
-        let pad = offset_of!(Params, _pad) as u32;
-        rust.extend((0..3).map(|i| (format!("pad{i}"), pad + 4 * i)));
+        rust.push(("pad0".to_string(), offset_of!(Params, _pad) as u32));
+        rust.extend(offsets!(Params: lut_band_size, band_colours));
         assert_eq!(members, rust);
     }
 
@@ -213,6 +217,7 @@ mod tests {
         assert_eq!(literal("CHORD_EXITS"), Literal::U32(crate::trace::CHORD_EXITS));
         assert_eq!(literal("ONWARD_REFLECTIONS"), Literal::Bool(Transport::DEFAULT.onward_reflections));
         assert_eq!(literal("ONWARD_RAYS"), Literal::U32(crate::trace::ONWARD_RAYS));
+        assert_eq!(literal("SPECTRAL_BANDS"), Literal::Bool(Transport::DEFAULT.bands));
     }
 
     #[test]

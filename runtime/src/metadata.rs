@@ -25,7 +25,7 @@ pub struct Inputs {
 /// other characters written as `\u{..}` escapes, as EXR text attributes hold bytes.
 pub fn frame_settings(inputs: &Inputs, prepared: &Prepared, time: f32) -> String {
     let view = &prepared.view;
-    let entries: [(&str, String); 14] = [
+    let entries: [(&str, String); 16] = [
         ("renderer", concat!("thinfilm-render ", env!("CARGO_PKG_VERSION")).into()),
         ("scene", inputs.scene.clone()),
         ("environment", inputs.environment.clone()),
@@ -37,9 +37,11 @@ pub fn frame_settings(inputs: &Inputs, prepared: &Prepared, time: f32) -> String
         ("samples", prepared.samples.to_string()),
         ("time_s", time.to_string()),
         ("polarised", prepared.transport.polarised.to_string()),
+        ("diagonal", prepared.transport.diagonal.to_string()),
         ("reflected_bounces", prepared.transport.reflected_bounces.to_string()),
         ("chord_rest", prepared.transport.chord_rest.to_string()),
         ("onward_reflections", prepared.transport.onward_reflections.to_string()),
+        ("spectral_bands", prepared.transport.bands.to_string()),
     ];
     let mut text: String = entries.iter().map(|(key, value)| format!("{key} = {value}\n")).collect();
     if prepared.film == FilmMethod::Lut {

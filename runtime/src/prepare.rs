@@ -8,10 +8,13 @@ use crate::env::{self, EnvError, EnvMap, EnvOptions};
 use crate::film::{FilmMethod, FilmShading, CONSTANT_REFLECTANCE};
 use crate::frame::Aov;
 use crate::layout::{BubbleData, Params};
+use crate::polarisation::BandColours;
 use crate::scene::Scene;
 use crate::tiles::Tiles;
 use crate::trace::{Transport, MAX_REFLECTED_BOUNCES};
+use rayon::prelude::*;
 use std::path::PathBuf;
+use thinfilm_bake::bands::{BandTables, SPECTRAL_BANDS};
 use thinfilm_bake::lut::{Lut, LutSpec};
 use thinfilm_bake::lut_file::{self, LutError};
 use thinfilm_bake::spectral::SpectralSample;
@@ -115,6 +118,9 @@ pub struct Prepared {
     pub env: EnvMap,
     /// One per film layer, all of one spec.
     pub luts: Vec<Lut>,
+    /// The band tables of each LUT where the transport carries the bands (`Transport::bands`,
+    /// with the LUT), else none.
+    pub bands: Vec<BandTables>,
     /// The film stack of each layer.
     pub stacks: Vec<FilmStack>,
     /// The wavelength samples of the spectral and rgb3 methods.
@@ -149,14 +155,13 @@ impl Prepared {
         let view = View::new(&scene.camera, settings.width, settings.height);
         let skips = settings.skips;
         keep_env_levels(&mut env, &view, settings);
-        // The shader binds a LUT texture whatever the method; a 2x2 placeholder costs nothing.
-        let placeholder = || {
-            let spec = LutSpec { width: 2, height: 2, ..LutSpec::soap_default() };
-            vec![Lut::new(spec, vec![Polarised { s: [0.0; 3], p: [0.0; 3] }; 4])]
-        };
         let luts = match settings.film {
             FilmMethod::Lut => film_luts(scene, &stacks, settings, max_texture_side)?,
-            _ => placeholder(),
+            _ => vec![placeholder_lut()],
+        };
+        let bands = match (settings.film, settings.transport.bands) {
+            (FilmMethod::Lut, true) => luts.par_iter().map(|lut| BandTables::bake(&lut.spec)).collect(),
+            _ => Vec::new(),
         };
         let spectrum = settings.film.spectrum(Illuminant::D65).map(|s| s.in_primaries(settings.primaries));
         Ok(Prepared {
@@ -174,6 +179,7 @@ impl Prepared {
             bubbles,
             env,
             luts,
+            bands,
             stacks,
             spectrum,
             primaries: settings.primaries,
@@ -204,6 +210,8 @@ impl Prepared {
     pub fn params(&self, time: f32) -> Params {
         let v = &self.view;
         let spec = &self.luts[0].spec;
+        let band_spec = self.bands.first().map_or(placeholder_lut().spec, |b| b.tables[0].spec);
+        let colours = self.band_colours().unwrap_or([glam::Vec3::ZERO; SPECTRAL_BANDS]);
         Params {
             origin: v.origin.to_array(),
             tan_half_fov_y: v.tan_half_fov_y,
@@ -229,8 +237,15 @@ impl Prepared {
             lut_thickness_nm: [spec.thickness_nm.0 as f32, spec.thickness_nm.1 as f32],
             lut_cos: [spec.cos_range.0 as f32, spec.cos_range.1 as f32],
             env_first_level: self.env.first_level as f32,
-            _pad: [0; 3],
+            _pad: 0,
+            lut_band_size: [band_spec.width as u32, band_spec.height as u32],
+            band_colours: colours.map(|m| m.extend(0.0).to_array()),
         }
+    }
+
+    /// The band colours (Eq. M8) where the bands are carried: the layers share one spectrum.
+    pub fn band_colours(&self) -> Option<BandColours> {
+        self.bands.first().map(|b| b.colours.map(|m| m.as_vec3()))
     }
 
     /// Whether frames hold half floats (beauty, as the image files do) rather than f32 (the AOVs,
@@ -245,9 +260,15 @@ impl Prepared {
             (Some(spectrum), _) => FilmShading::Spectral { stacks: &self.stacks, spectrum },
             (None, FilmMethod::Belcour) => FilmShading::Belcour(&self.stacks),
             (None, FilmMethod::None) => FilmShading::Constant(glam::Vec3::splat(CONSTANT_REFLECTANCE)),
-            (None, _) => FilmShading::Lut(&self.luts),
+            (None, _) => FilmShading::Lut { luts: &self.luts, bands: &self.bands },
         }
     }
+}
+
+/// What the shader binds for a table the method does not read: 2x2 texels cost nothing.
+fn placeholder_lut() -> Lut {
+    let spec = LutSpec { width: 2, height: 2, ..LutSpec::soap_default() };
+    Lut::new(spec, vec![Polarised { s: [0.0; 3], p: [0.0; 3] }; 4])
 }
 
 /// Refuses settings no backend can render, before any work.
@@ -268,6 +289,13 @@ fn check(scene: &Scene, settings: &Settings) -> Result<(), PrepareError> {
             "--film belcour with --primaries {}: belcour is Rec.709 only (its shader converts to \
              Rec.709); use another film method or --primaries rec709",
             settings.primaries
+        ));
+    }
+    if settings.transport.bands && settings.film != FilmMethod::Lut {
+        return bad(format!(
+            "--spectral-bands with --film {}: the bands are baked beside a LUT (runtime/MODEL.md \
+             Eq. M7); use --film lut, or leave --spectral-bands off",
+            settings.film.name()
         ));
     }
     let bounces = settings.transport.reflected_bounces;

@@ -44,6 +44,7 @@ pub fn render_realtime_cpu_at(prepared: &Prepared, time: f32, grid: Grid) -> Fra
         env: &prepared.env,
         film: &film,
         transport: prepared.transport,
+        band_colours: prepared.band_colours(),
     };
     let tiles = &prepared.tiles;
     let mut covered = vec![false; tiles.covered.len() + tiles.uncovered.len()];

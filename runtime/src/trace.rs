@@ -10,8 +10,9 @@ use crate::film::FilmShading;
 use crate::frame::Aov;
 use crate::layout::BubbleData;
 use crate::noise::{thickness_nm, NoiseFilm};
-use crate::polarisation::{diagonal_sign, Diattenuation, Weight};
+use crate::polarisation::{diagonal_sign, BandColours, Diattenuation, Weight};
 use glam::Vec3;
+use thinfilm_bake::bands::{BandMeans, SPECTRAL_BANDS};
 use thinfilm_bake::Polarised;
 
 /// Film crossings followed along one ray, front to back; beyond this a ray goes on unshaded
@@ -49,7 +50,7 @@ pub const ONWARD_CUT: f32 = 1e-2;
 
 /// The real-time path's shortcuts that can be turned off (runtime/MODEL.md §10); each is a
 /// pipeline constant on the GPU (`POLARISED`, `DIAGONAL`, `REFLECTED_BOUNCES`, `CHORD_REST`,
-/// `ONWARD_REFLECTIONS`).
+/// `ONWARD_REFLECTIONS`, `SPECTRAL_BANDS`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Transport {
     /// s and p carried apart along each ray (Eq. M1-M3); false averages them at every crossing.
@@ -67,6 +68,9 @@ pub struct Transport {
     /// followed rays too, up to ONWARD_RAYS of them a camera ray (Eq. M6); false: they reflect
     /// the environment only.
     pub onward_reflections: bool,
+    /// With the LUT, the products of film colours along a ray are corrected by the films'
+    /// means over SPECTRAL_BANDS bands of the spectrum (Eq. M7-M9); false: RGB products alone.
+    pub bands: bool,
 }
 
 impl Transport {
@@ -77,6 +81,7 @@ impl Transport {
         reflected_bounces: 1,
         chord_rest: false,
         onward_reflections: false,
+        bands: false,
     };
     /// What the renderer draws with unless told otherwise. Two bounces, not more: the rest of
     /// each chord series (Eq. M5) takes the later ones, and the frame time the bounces after the
@@ -88,6 +93,7 @@ impl Transport {
         reflected_bounces: 2,
         chord_rest: true,
         onward_reflections: true,
+        bands: false,
     };
 }
 
@@ -104,6 +110,8 @@ pub struct Tracer<'a> {
     pub env: &'a EnvMap,
     pub film: &'a FilmShading<'a>,
     pub transport: Transport,
+    /// The band colours (Eq. M8) where the bands are carried (`Transport::bands` with a LUT).
+    pub band_colours: Option<BandColours>,
 }
 
 /// A film crossing, shaded.
@@ -121,6 +129,8 @@ struct Shaded {
     diagonal_sign: Option<f32>,
     /// The reflected cone's half-width grows by this over a curved film (ray-cone widening).
     spread_gain: f32,
+    /// The film's band means where the bands are carried.
+    band_means: Option<BandMeans>,
 }
 
 impl Shaded {
@@ -129,9 +139,11 @@ impl Shaded {
     /// channel (the out-of-gamut colour of a spectrum just under 1, bake/MODEL.md Eq. 11): it is
     /// capped at 1 here, so that no crossing passes a negative share of a channel, and a chord
     /// series R^k inside a bubble dies out instead of growing (Eq. M2). Twin of `split_weight`.
-    fn split(&self, w: Weight) -> (Weight, Weight) {
+    fn split(&self, w: Weight, band_colours: Option<&BandColours>) -> (Weight, Weight) {
         let w = w.turned(self.s_axis, self.dir, self.diagonal_sign.is_some());
-        let (reflected, passed) = Diattenuation::reflected_and_passed(self.capped(), self.diagonal_sign);
+        let bands = self.band_means.zip(band_colours);
+        let (reflected, passed) =
+            Diattenuation::reflected_and_passed(self.capped(), self.diagonal_sign, bands);
         (w.times(reflected), w.times(passed))
     }
 
@@ -179,6 +191,9 @@ struct Onward {
     taken: u32,
 }
 
+/// The band sums of no bounce yet.
+const NO_BAND_SUM: BandMeans = Polarised { s: [0.0; SPECTRAL_BANDS], p: [0.0; SPECTRAL_BANDS] };
+
 /// Exits of a chord series that `Tracer::chord_rest` follows one by one, each one environment
 /// lookup, before what is left leaves around their mean (Eq. M5); with the bounces, a chord series
 /// is followed for up to MAX_REFLECTED_BOUNCES + CHORD_EXITS crossings. Twin of `CHORD_EXITS`.
@@ -210,6 +225,11 @@ impl Tracer<'_> {
         self.env.sample(dir, level)
     }
 
+    /// What the camera sees through weight `w` of unpolarised radiance `l`; twin of `weight_of`.
+    fn seen(&self, w: Weight, l: Vec3) -> Vec3 {
+        w.of(l, self.band_colours.as_ref())
+    }
+
     /// Twin of `shade_crossing`.
     fn shade(&self, origin: Vec3, dir: Vec3, hit: Crossing, footprint: f32) -> Shaded {
         let b = &self.bubbles[hit.bubble as usize];
@@ -236,6 +256,7 @@ impl Tracer<'_> {
             diagonal_sign: (self.transport.polarised && self.transport.diagonal)
                 .then(|| diagonal_sign(cos_theta, b.film_ior)),
             spread_gain: 2.0 * footprint / b.radius,
+            band_means: self.film.band_means(b.film_layer, d_nm, cos_theta),
         }
     }
 
@@ -262,7 +283,7 @@ impl Tracer<'_> {
         for _ in 0..MAX_CROSSINGS {
             let Some(hit) = self.reflected_crossing(origin, dir, t_min, from_bubble) else { break };
             let s = self.shade(origin, dir, hit, spread * hit.t);
-            let (reflected, transmitted) = s.split(w);
+            let (reflected, transmitted) = s.split(w, self.band_colours.as_ref());
             let reflected = s.reflection(hit.bubble, spread, reflected);
             if self.transport.onward_reflections
                 && onward.taken < ONWARD_RAYS
@@ -271,12 +292,12 @@ impl Tracer<'_> {
                 onward.rays.push(reflected);
                 onward.taken += 1;
             } else {
-                radiance += reflected.w.of(self.env(reflected.dir, reflected.spread));
+                radiance += self.seen(reflected.w, self.env(reflected.dir, reflected.spread));
             }
             w = transmitted;
             t_min = hit.t;
         }
-        radiance + w.of(self.env(dir, spread))
+        radiance + self.seen(w, self.env(dir, spread))
     }
 
     /// What the camera sees, with weight `w`, along a reflected ray (Eq. M4): at the first film
@@ -292,54 +313,56 @@ impl Tracer<'_> {
         // bubble it ends in): its film where the film is uniform, and closer to what the later
         // crossings see where it varies.
         let mut sum = Polarised { s: Vec3::ZERO, p: Vec3::ZERO };
+        let mut band_sum = NO_BAND_SUM;
         let mut bounces = 0.0;
         for _ in 0..self.transport.reflected_bounces {
             if w.largest() < REFLECTED_CUT {
-                return radiance + w.of(self.env(dir, spread));
+                return radiance + self.seen(w, self.env(dir, spread));
             }
             let offset = self_offset(&self.bubbles[from_bubble as usize]);
             let Some(hit) = self.reflected_crossing(origin, dir, offset, from_bubble) else {
-                return radiance + w.of(self.env(dir, spread));
+                return radiance + self.seen(w, self.env(dir, spread));
             };
             let s = self.shade(origin, dir, hit, spread * hit.t);
-            let (reflected, transmitted) = s.split(w);
+            let (reflected, transmitted) = s.split(w, self.band_colours.as_ref());
             let after = self_offset(&self.bubbles[hit.bubble as usize]);
             let passed = Ray { origin: s.point, dir, spread, from_bubble: hit.bubble, w: transmitted };
             radiance += self.trace_on(passed, after, onward);
             if hit.bubble != from_bubble {
-                (sum, bounces) = (Polarised { s: Vec3::ZERO, p: Vec3::ZERO }, 0.0);
+                (sum, band_sum, bounces) = (Polarised { s: Vec3::ZERO, p: Vec3::ZERO }, NO_BAND_SUM, 0.0);
             }
             Ray { origin, dir, spread, from_bubble, w } = s.reflection(hit.bubble, spread, reflected);
             let r = s.capped();
             (sum, bounces) = (Polarised { s: sum.s + r.s, p: sum.p + r.p }, bounces + 1.0);
+            if let Some(b) = s.band_means {
+                for k in 0..SPECTRAL_BANDS {
+                    (band_sum.s[k], band_sum.p[k]) = (band_sum.s[k] + b.s[k], band_sum.p[k] + b.p[k]);
+                }
+            }
         }
         if self.transport.chord_rest {
             let mean = Polarised { s: sum.s / bounces, p: sum.p / bounces };
-            return radiance + self.chord_rest(origin, dir, spread, from_bubble, mean, w);
+            let band_mean = band_sum.map(|b| b.map(|b| b / bounces));
+            let ray = Ray { origin, dir, spread, from_bubble, w };
+            return radiance + self.chord_rest(ray, mean, band_mean);
         }
-        radiance + w.of(self.env(dir, spread))
+        radiance + self.seen(w, self.env(dir, spread))
     }
 
-    /// What the camera sees, with weight `w`, of a reflected ray that leaves `origin` on bubble
-    /// `b`'s shell after its last followed bounce, with footprint `spread`, `r` the mean
-    /// reflectance of the crossings followed in `b` (Eq. M5). Heading out of the bubble, it leaves
-    /// whole. Heading in, it goes on along its chord family, each crossing at the last one's
-    /// cos theta passing 1 - r out and reflecting r on: CHORD_EXITS exits in their own
-    /// directions, then what is left around the mean direction of the rest. Twin of `chord_rest`.
-    fn chord_rest(
-        &self,
-        origin: Vec3,
-        dir: Vec3,
-        spread: f32,
-        b: u32,
-        r: Polarised<Vec3>,
-        w: Weight,
-    ) -> Vec3 {
+    /// What the camera sees of `ray`, reflected ray with weight `w` that leaves `origin` on
+    /// bubble `b`'s shell after its last followed bounce, with footprint `spread`, `r` the mean
+    /// reflectance of the crossings followed in `b` and `r_bands` their mean band means (Eq. M5).
+    /// Heading out of the bubble, it leaves whole. Heading in, it goes on along its chord family,
+    /// each crossing at the last one's cos theta passing 1 - r out and reflecting r on:
+    /// CHORD_EXITS exits in their own directions, then what is left around the mean direction of
+    /// the rest. Twin of `chord_rest`.
+    fn chord_rest(&self, ray: Ray, r: Polarised<Vec3>, r_bands: BandMeans) -> Vec3 {
+        let Ray { origin, dir, spread, from_bubble: b, w } = ray;
         let bubble = &self.bubbles[b as usize];
         let offset = self_offset(bubble);
         let t = shell_crossing(bubble, origin, dir, offset);
         if t <= offset {
-            return w.of(self.env(dir, spread));
+            return self.seen(w, self.env(dir, spread));
         }
         let normal = (origin + dir * t - Vec3::from_array(bubble.center)) / bubble.radius;
         let next = dir - normal * (2.0 * dir.dot(normal));
@@ -351,14 +374,14 @@ impl Tracer<'_> {
         let (mut exit, mut turn, mut spread, mut w) = (dir, (1.0f32, 0.0f32), spread, w);
         let mut radiance = Vec3::ZERO;
         // The exits reach the environment alone, which reads no w_U (Eq. M3): it is not carried.
-        let rest_passed = Diattenuation { s: Vec3::ONE - r.s, p: Vec3::ONE - r.p, x: Vec3::ZERO };
-        let rest_reflected = Diattenuation { s: r.s, p: r.p, x: Vec3::ZERO };
+        let bands = self.band_colours.as_ref().map(|m| (r_bands, m));
+        let (rest_reflected, rest_passed) = Diattenuation::reflected_and_passed(r, None, bands);
         for _ in 0..CHORD_EXITS {
             if w.largest() < REFLECTED_CUT {
-                return radiance + w.of(self.env(exit, spread));
+                return radiance + self.seen(w, self.env(exit, spread));
             }
             let passed = w.times(rest_passed);
-            radiance += passed.of(self.env(exit, spread));
+            radiance += self.seen(passed, self.env(exit, spread));
             w = w.times(rest_reflected);
             turn = (turn.0 * cos_alpha - turn.1 * sin_alpha, turn.0 * sin_alpha + turn.1 * cos_alpha);
             exit = dir * turn.0 + across * turn.1;
@@ -370,7 +393,8 @@ impl Tracer<'_> {
                 chord_mean(exit, across_k, (cos_alpha, sin_alpha), rho.element_sum() / 3.0, spread);
             self.env(mean, cone)
         };
-        radiance + 0.5 * (w.s * leave(r.s) + w.p * leave(r.p))
+        let f = w.filters(self.band_colours.as_ref());
+        radiance + 0.5 * (f.s * leave(r.s) + f.p * leave(r.p))
     }
 
     /// Beauty radiance, and the first crossing's thickness and reflectance; twin of `trace_primary`.
@@ -386,7 +410,7 @@ impl Tracer<'_> {
             let Some(hit) = self.next_crossing(origin, dir, t_min) else { break };
             let s = self.shade(origin, dir, hit, spread * hit.t);
             first.get_or_insert((s.thickness_nm, 0.5 * (s.reflectance.s + s.reflectance.p)));
-            let (reflected, transmitted) = s.split(w);
+            let (reflected, transmitted) = s.split(w, self.band_colours.as_ref());
             radiance += self.trace_reflected(s.reflection(hit.bubble, spread, reflected), &mut onward);
             // Then the rays it left in `onward`.
             while let Some(ray) = onward.rays.pop() {
@@ -395,7 +419,7 @@ impl Tracer<'_> {
             w = transmitted;
             t_min = hit.t;
         }
-        radiance += w.of(self.env(dir, spread));
+        radiance += self.seen(w, self.env(dir, spread));
         let (d_nm, reflectance) = first.unwrap_or((0.0, Vec3::ZERO));
         (radiance, d_nm, reflectance)
     }

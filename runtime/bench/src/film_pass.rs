@@ -25,7 +25,7 @@ pub fn film_pass<'g>(
     let bubbles = buffer(device, "bubbles", bytemuck::cast_slice(&prepared.bubbles[..1]), storage);
     let spectral = SpectralSampleData::of(prepared.spectral_samples());
     let spectral = buffer(device, "spectral", bytemuck::cast_slice(&spectral), storage);
-    let lut = upload_luts(gpu, prepared);
+    let lut = upload_luts(gpu, &prepared.luts);
     let lut_view = lut.create_view(&wgpu::TextureViewDescriptor {
         dimension: Some(wgpu::TextureViewDimension::D2Array),
         ..Default::default()

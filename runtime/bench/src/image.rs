@@ -67,7 +67,8 @@ impl ImageRow {
 
 /// "s and p apart, 3 bounces" (", no diagonal" where the w_U of a turn is dropped, Eq. M2;
 /// ", rest whole" where what is left after the last bounce leaves whole, Eq. M5 off; ", no
-/// onward reflections" with Eq. M6 off): how a transport is written in the tables.
+/// onward reflections" with Eq. M6 off; ", spectral bands" with Eq. M9 on): how a transport is
+/// written in the tables.
 pub fn transport_name(t: Transport) -> String {
     let sp = match (t.polarised, t.diagonal) {
         (true, true) => "s and p apart",
@@ -77,14 +78,15 @@ pub fn transport_name(t: Transport) -> String {
     let plural = if t.reflected_bounces == 1 { "" } else { "s" };
     let rest = if t.chord_rest { "" } else { ", rest whole" };
     let onward = if t.onward_reflections { "" } else { ", no onward reflections" };
-    format!("{sp}, {} bounce{plural}{rest}{onward}", t.reflected_bounces)
+    let bands = if t.bands { ", spectral bands" } else { "" };
+    format!("{sp}, {} bounce{plural}{rest}{onward}{bands}", t.reflected_bounces)
 }
 
 /// The built-in LUT (the one of `films` with no file) with each transport option other than the
 /// default, which `films` already has: the first real-time model, each of its shortcuts alone,
 /// the w_U of a turn dropped, fewer bounces and more, the onward reflections (Eq. M6) left off,
-/// and the default of earlier versions (6 bounces, no onward reflections), whose frame time the
-/// default spends on them instead.
+/// the default of earlier versions (6 bounces, no onward reflections), whose frame time the
+/// default spends on them instead, and the products corrected by the spectral bands (Eq. M9).
 pub fn transport_configs(films: &[Config]) -> Vec<Config> {
     let lut = films
         .iter()
@@ -101,6 +103,7 @@ pub fn transport_configs(films: &[Config]) -> Vec<Config> {
         Transport { onward_reflections: false, ..default },
         Transport { reflected_bounces: 6, onward_reflections: false, ..default },
         Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
+        Transport { bands: true, ..default },
     ]
     .into_iter()
     .map(|transport| Config { name: format!("lut, {}", transport_name(transport)), transport, ..lut.clone() })
@@ -210,6 +213,7 @@ mod tests {
                 Transport { onward_reflections: false, ..default },
                 Transport { reflected_bounces: 6, onward_reflections: false, ..default },
                 Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
+                Transport { bands: true, ..default },
             ]
         );
         assert!(!transports.contains(&Transport::DEFAULT), "the default is a film method's row");
@@ -219,5 +223,6 @@ mod tests {
         assert_eq!(options[5].name, "lut, s and p apart, 2 bounces, rest whole");
         assert_eq!(options[6].name, "lut, s and p apart, 2 bounces, no onward reflections");
         assert_eq!(options[7].name, "lut, s and p apart, 6 bounces, no onward reflections");
+        assert_eq!(options[9].name, "lut, s and p apart, 2 bounces, spectral bands");
     }
 }

@@ -1,0 +1,191 @@
+//! Spectral bands for the products of film colours (runtime/MODEL.md §11, Eq. M7-M9). The colour
+//! of a product of two films' reflectances is not the product of their colours; over a few bands
+//! of the spectrum it nearly is. A band's value for a film is the film's mean reflectance over the
+//! band's samples, each weighted by its colour weight |w_R| + |w_G| + |w_B| (Eq. M7), and its
+//! colour is the sum of those weights (Eq. M8), so that a reflectance constant within each band
+//! has the colour sum_b m_b B_b exactly.
+//! The band means of every film of a LUT's grid are baked with the LUT's own transform (a
+//! spectrum whose three "channels" are up to three bands' normalised weights), on a coarser grid: they
+//! only correct the RGB product, by Eq. M9, which vanishes for a single film.
+
+use crate::airy::Polarised;
+use crate::bake::{bake_spectrum, spectrum_for};
+use crate::lut::{Lut, LutSpec, Precision};
+use crate::spectral::{SpectralSample, Spectrum};
+use glam::DVec3;
+
+/// Bands of the spectrum: one vec4 a polarisation in the shader, one texel a film.
+pub const SPECTRAL_BANDS: usize = 4;
+
+/// Where the bands meet: the first three sixths of 360-830 nm are a band each, and the rest, where
+/// the observer's weight falls away, is the fourth. Measured on the image scenes against the
+/// ground truth in builds not kept (runtime/MODEL.md §11): narrower bands across the visible (75 nm from 380 nm)
+/// gave lower p99s but an outlier over the overlapping bubbles (interior max 2.1 against 1.4
+/// without bands; the band colours are signed, so Eq. M9 is not bounded by the films' own
+/// colours), and four equal-count bands over 360-830 nm (the last three sixths split) did worse
+/// than the RGB product alone under the two-tone sky.
+pub const BAND_EDGES_NM: [f64; SPECTRAL_BANDS - 1] = [438.5, 516.5, 595.5];
+
+/// Each band table holds up to this many of the bands, as a LUT holds R, G and B.
+pub const BANDS_PER_TABLE: usize = 3;
+
+/// A band table has 1/BAND_TABLE_DIVISOR of its LUT's samples along each axis (at least 2): the
+/// correction it feeds vanishes for a single film (Eq. M9), and the LUT's own grid moved the image
+/// scenes' p99 by at most 0.01 dE2000 (a build not kept; runtime/MODEL.md §11).
+pub const BAND_TABLE_DIVISOR: usize = 4;
+
+/// The band of a sample at `lambda_nm`.
+pub fn band_of(lambda_nm: f64) -> usize {
+    BAND_EDGES_NM.iter().filter(|&&edge| lambda_nm > edge).count()
+}
+
+/// Each sample's weight within its band (Eq. M7): |w_R| + |w_G| + |w_B| over the band's sum.
+fn band_weights(spectrum: &Spectrum) -> Vec<f64> {
+    let v: Vec<f64> = spectrum.samples.iter().map(|s| s.rgb_weight.abs().element_sum()).collect();
+    let mut total = [0.0; SPECTRAL_BANDS];
+    for (s, v) in spectrum.samples.iter().zip(&v) {
+        total[band_of(s.lambda_nm)] += v;
+    }
+    spectrum.samples.iter().zip(&v).map(|(s, v)| v / total[band_of(s.lambda_nm)]).collect()
+}
+
+/// The colour of each band, m_b = sum of its samples' RGB weights (Eq. M8); they sum to the
+/// spectrum's white.
+pub fn band_colours(spectrum: &Spectrum) -> [DVec3; SPECTRAL_BANDS] {
+    let mut m = [DVec3::ZERO; SPECTRAL_BANDS];
+    for s in &spectrum.samples {
+        m[band_of(s.lambda_nm)] += s.rgb_weight;
+    }
+    m
+}
+
+/// The spectrum whose channel c is band 3 `table` + c's normalised weights (zero past the last
+/// band): summing a film with it gives up to three band means (Eq. M7).
+pub fn band_spectrum(spectrum: &Spectrum, table: usize) -> Spectrum {
+    let weights = band_weights(spectrum);
+    let samples = spectrum
+        .samples
+        .iter()
+        .zip(weights)
+        .map(|(s, v)| {
+            let channel = band_of(s.lambda_nm) as isize - (BANDS_PER_TABLE * table) as isize;
+            let rgb_weight =
+                DVec3::from_array(std::array::from_fn(|c| if c as isize == channel { v } else { 0.0 }));
+            SpectralSample { rgb_weight, ..*s }
+        })
+        .collect();
+    Spectrum { samples, ..spectrum.clone() }
+}
+
+/// A film's band means for s and for p light.
+pub type BandMeans = Polarised<[f32; SPECTRAL_BANDS]>;
+
+/// The band means of a LUT's films (Eq. M7), on a grid of its axes BAND_TABLE_DIVISOR times
+/// coarser, in half precision: bands 0-2 in one table and band 3 in another, each texel held as
+/// a LUT holds its colours, so that the renderer samples them as it does a LUT.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BandTables {
+    pub tables: [Lut; 2],
+    /// m_b of Eq. M8, in the LUT's primaries.
+    pub colours: [DVec3; SPECTRAL_BANDS],
+}
+
+impl BandTables {
+    /// The grid of the band tables of a LUT of `spec`.
+    pub fn spec_for(spec: &LutSpec) -> LutSpec {
+        let coarser = |n: usize| n.div_ceil(BAND_TABLE_DIVISOR).max(2);
+        LutSpec {
+            width: coarser(spec.width),
+            height: coarser(spec.height),
+            precision: Precision::Half,
+            ..*spec
+        }
+    }
+
+    /// Bakes the band tables of the films of a LUT of `spec`.
+    pub fn bake(spec: &LutSpec) -> BandTables {
+        let band_spec = BandTables::spec_for(spec);
+        let spectrum = spectrum_for(spec);
+        let table = |t: usize| Lut {
+            spec: band_spec,
+            texels: bake_spectrum(&band_spec, &band_spectrum(&spectrum, t), &|_| {}).0,
+            // The thin-film limit is a colour; a band mean near d = 0 is what the table holds.
+            thin_film: None,
+        };
+        let (low, high) = rayon::join(|| table(0), || table(1));
+        BandTables { tables: [low, high], colours: band_colours(&spectrum) }
+    }
+
+    /// The band means at (d, cos theta), bilinear as `Lut::sample`; twin of `band_sample`.
+    pub fn sample(&self, d_nm: f32, cos_theta: f32) -> BandMeans {
+        let [low, high] = self.tables.each_ref().map(|t| t.sample(d_nm, cos_theta));
+        join(low, high)
+    }
+
+    /// The texels' band means, row by row as a LUT's.
+    pub fn texels(&self) -> impl Iterator<Item = BandMeans> + '_ {
+        let [low, high] = &self.tables;
+        low.texels.iter().zip(&high.texels).map(|(l, h)| join(*l, *h))
+    }
+}
+
+/// The band means of the two tables' values at one point.
+fn join(low: Polarised<[f32; 3]>, high: Polarised<[f32; 3]>) -> BandMeans {
+    const _: () = assert!(SPECTRAL_BANDS <= 2 * BANDS_PER_TABLE);
+    let join = |a: [f32; 3], b: [f32; 3]| std::array::from_fn(|i| if i < 3 { a[i] } else { b[i - 3] });
+    Polarised { s: join(low.s, high.s), p: join(low.p, high.p) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cie::Illuminant;
+    use crate::spectral::WavelengthGrid;
+
+    #[test]
+    fn the_bands_share_the_samples_and_their_colours_sum_to_white() {
+        let spectrum = Spectrum::new(Illuminant::D65, WavelengthGrid::Step(1.0));
+        let sizes: Vec<usize> = (0..SPECTRAL_BANDS)
+            .map(|b| spectrum.samples.iter().filter(|s| band_of(s.lambda_nm) == b).count())
+            .collect();
+        assert_eq!(sizes, [79, 78, 79, 235]);
+        let white: DVec3 = band_colours(&spectrum).iter().sum();
+        assert!((white - DVec3::ONE).abs().max_element() < 1e-12, "{white}");
+        // Each band's weights sum to 1, so that a reflectance r is r in every band; the second
+        // table's channels past the last band weigh nothing.
+        let wants = [DVec3::ONE, DVec3::X];
+        for (t, want) in wants.iter().enumerate() {
+            let total: DVec3 = band_spectrum(&spectrum, t).samples.iter().map(|s| s.rgb_weight).sum();
+            assert!((total - *want).abs().max_element() < 1e-12, "table {t}: {total}");
+        }
+    }
+
+    #[test]
+    fn a_band_texel_is_the_band_mean_of_the_direct_sum() {
+        let spec = LutSpec { width: 64, height: 16, ..LutSpec::soap_default() };
+        let bands = BandTables::bake(&spec);
+        let band_spec = BandTables::spec_for(&spec);
+        let spectrum = spectrum_for(&spec);
+        let weights = band_weights(&spectrum);
+        for (column, row) in [(3, 2), (9, 1), (15, 3), (0, 3), (7, 0)] {
+            let (d_nm, cos) = (band_spec.thickness_at(column), band_spec.cos_at(row));
+            let film = spec.stack.at(cos);
+            let mut want = Polarised { s: [0.0; SPECTRAL_BANDS], p: [0.0; SPECTRAL_BANDS] };
+            for (j, s) in spectrum.samples.iter().enumerate() {
+                let r = film.reflectance(d_nm, s.lambda_nm, s.bin_nm);
+                want.s[band_of(s.lambda_nm)] += weights[j] * r.s;
+                want.p[band_of(s.lambda_nm)] += weights[j] * r.p;
+            }
+            let got = bands.sample(d_nm as f32, cos as f32);
+            for b in 0..SPECTRAL_BANDS {
+                // Half precision: 2^-11 relative.
+                for (g, w) in [(got.s[b], want.s[b]), (got.p[b], want.p[b])] {
+                    assert!(
+                        (g as f64 - w).abs() <= 1e-3 * w.abs() + 1e-6,
+                        "d {d_nm} cos {cos} band {b}: {g} {w}"
+                    );
+                }
+            }
+        }
+    }
+}
