@@ -668,9 +668,11 @@ fn the_real_time_cross_terms_are_close_to_the_films_own() {
 /// With the spectral bands (Eq. M7-M9) the products of film colours along a path are corrected,
 /// and the LUT path meets the aims in every scene, the two-tone sky's interior (1.014 without)
 /// included, on both twins, and no scene's interior p99 is worse than without them (measured on
-/// the CPU twin, interior p99 without / with: 1.014 / 0.918, 0.202 / 0.148, 0.805 / 0.751,
-/// 0.525 / 0.378, 0.942 / 0.675; rim 1.767 / 1.342, 0.246 / 0.250, 0.873 / 0.669, 0.666 / 0.480,
-/// 1.007 / 0.886: the lobes' rim, far inside its aim, moves by 0.004).
+/// the CPU twin, interior p99 without / with: 1.014 / 0.844, 0.202 / 0.148, 0.805 / 0.735,
+/// 0.525 / 0.366, 0.942 / 0.664; rim 1.767 / 1.199, 0.246 / 0.248, 0.873 / 0.652, 0.666 / 0.458,
+/// 1.007 / 0.893: the lobes' rim, far inside its aim, moves by 0.002). With one bounce instead of
+/// the default's 2 (the rest of each chord series takes the later ones, Eq. M5) the bands meet the
+/// aims too (the same p99 to 0.001 in the one-bubble scenes; overlapping bubbles 0.664 / 0.930).
 #[test]
 fn the_spectral_bands_bring_the_lut_path_within_the_aims() {
     eprintln!("| scene | path | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
@@ -700,12 +702,19 @@ fn the_spectral_bands_bring_the_lut_path_within_the_aims() {
         let twins = image_error(&gpu, &cpu, classes, 1.0, Primaries::Rec709);
         eprintln!("{}", row(&format!("{} | GPU against CPU", scene.name), &twins));
         assert!(twins.interior.p99 <= 0.1 && twins.rim.p99 <= 0.1, "{}: {twins:?}", scene.name);
+        let one = Transport { bands: true, reflected_bounces: 1, ..Transport::DEFAULT };
+        let (one, _) = render(scene, &image_settings(FilmMethod::Lut, one), Path::RealTimeCpu);
+        let e = image_error(&one, truth, classes, 1.0, Primaries::Rec709);
+        eprintln!("{}", row(&format!("{} | lut, 1 bounce, spectral bands, CPU", scene.name), &e));
+        assert!(e.interior.p99 <= 1.0 && e.rim.p99 <= 2.0 && e.luminance_bias.abs() <= 0.005, "{e:?}");
     }
 }
 
 /// Over a film that varies (the films of `the_rest_of_a_chord_series_helps_where_the_film_varies`),
 /// outside the aims, the bands help too: measured interior p99 without / with 2.532 / 1.794
-/// (two-tone sky) and 0.522 / 0.422 (lobes), rim 5.023 / 3.860 and 1.923 / 1.914.
+/// (two-tone sky) and 0.522 / 0.422 (lobes), rim 5.023 / 3.860 and 1.923 / 1.914. With one bounce
+/// they bring the rim part of the way back to the default's (measured rim p99 one bounce without
+/// / with the bands: 10.0 / 7.2 and 3.3 / 2.1; interior 1.79 and 0.54 with them).
 #[test]
 fn the_spectral_bands_help_where_the_film_varies() {
     for (scene, truth, classes) in varying_films() {
@@ -723,5 +732,16 @@ fn the_spectral_bands_help_where_the_film_varies() {
         });
         assert!(with.interior.p99 < without.interior.p99, "{}: {with:?} against {without:?}", scene.name);
         assert!(with.rim.p99 <= without.rim.p99, "{}: {with:?} against {without:?}", scene.name);
+        let [without, with] = [false, true].map(|bands| {
+            let one = Transport { bands, reflected_bounces: 1, ..Transport::DEFAULT };
+            let (frame, _) = render(&scene, &image_settings(FilmMethod::Lut, one), Path::RealTimeCpu);
+            let e = image_error(&frame, &truth, &classes, 1.0, Primaries::Rec709);
+            eprintln!(
+                "{}",
+                row(&format!("{}, varying film | 1 bounce, spectral bands {bands}", scene.name), &e)
+            );
+            e
+        });
+        assert!(with.rim.p99 < without.rim.p99, "{}: {with:?} against {without:?}", scene.name);
     }
 }
