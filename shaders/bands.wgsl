@@ -18,7 +18,8 @@ struct Bands {
     colour_p: vec3<f32>,
 }
 
-// Twin of `Bands::NONE`.
+// No film crossed: every band passes whole (`Weight::bands` None on the CPU, which multiplies
+// nothing until the first band factor).
 fn bands_none() -> Bands {
     return Bands(BandMeans(vec4<f32>(1.0), vec4<f32>(1.0)), vec3<f32>(1.0), vec3<f32>(1.0));
 }

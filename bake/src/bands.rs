@@ -10,7 +10,7 @@
 
 use crate::airy::Polarised;
 use crate::bake::{bake_spectrum, spectrum_for};
-use crate::lut::{Lut, LutSpec, Precision};
+use crate::lut::{bilinear, LutSpec, Precision};
 use crate::spectral::{SpectralSample, Spectrum};
 use glam::DVec3;
 
@@ -81,11 +81,13 @@ pub fn band_spectrum(spectrum: &Spectrum, table: usize) -> Spectrum {
 pub type BandMeans = Polarised<[f32; SPECTRAL_BANDS]>;
 
 /// The band means of a LUT's films (Eq. M7), on a grid of its axes BAND_TABLE_DIVISOR times
-/// coarser, in half precision: bands 0-2 in one table and band 3 in another, each texel held as
-/// a LUT holds its colours, so that the renderer samples them as it does a LUT.
+/// coarser, in half precision.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BandTables {
-    pub tables: [Lut; 2],
+    /// The grid (the LUT's spec but for its size and precision).
+    pub spec: LutSpec,
+    /// Row by row, as a LUT's texels.
+    pub texels: Vec<BandMeans>,
     /// m_b of Eq. M8, in the LUT's primaries.
     pub colours: [DVec3; SPECTRAL_BANDS],
 }
@@ -102,38 +104,27 @@ impl BandTables {
         }
     }
 
-    /// Bakes the band tables of the films of a LUT of `spec`.
+    /// Bakes the band tables of the films of a LUT of `spec`: bands 0-2 as one table's three
+    /// channels, band 3 as another's first.
     pub fn bake(spec: &LutSpec) -> BandTables {
+        const _: () = assert!(SPECTRAL_BANDS <= 2 * BANDS_PER_TABLE);
         let band_spec = BandTables::spec_for(spec);
         let spectrum = spectrum_for(spec);
-        let table = |t: usize| Lut {
-            spec: band_spec,
-            texels: bake_spectrum(&band_spec, &band_spectrum(&spectrum, t), &|_| {}).0,
-            // The thin-film limit is a colour; a band mean near d = 0 is what the table holds.
-            thin_film: None,
-        };
+        let table = |t: usize| bake_spectrum(&band_spec, &band_spectrum(&spectrum, t), &|_| {}).0;
         let (low, high) = rayon::join(|| table(0), || table(1));
-        BandTables { tables: [low, high], colours: band_colours(&spectrum) }
+        let join = |a: [f32; 3], b: [f32; 3]| std::array::from_fn(|i| if i < 3 { a[i] } else { b[i - 3] });
+        let texels = low.iter().zip(&high).map(|(l, h)| Polarised { s: join(l.s, h.s), p: join(l.p, h.p) });
+        BandTables { spec: band_spec, texels: texels.collect(), colours: band_colours(&spectrum) }
     }
 
-    /// The band means at (d, cos theta), bilinear as `Lut::sample`; twin of `band_sample`.
+    /// The band means at (d, cos theta), bilinear as `Lut::sample` (with no thin-film limit: that
+    /// is a colour); twin of `band_sample`.
     pub fn sample(&self, d_nm: f32, cos_theta: f32) -> BandMeans {
-        let [low, high] = self.tables.each_ref().map(|t| t.sample(d_nm, cos_theta));
-        join(low, high)
+        let at = |half: fn(&BandMeans) -> [f32; SPECTRAL_BANDS]| {
+            bilinear(&self.spec, &self.texels, d_nm, cos_theta, half)
+        };
+        Polarised { s: at(|t| t.s), p: at(|t| t.p) }
     }
-
-    /// The texels' band means, row by row as a LUT's.
-    pub fn texels(&self) -> impl Iterator<Item = BandMeans> + '_ {
-        let [low, high] = &self.tables;
-        low.texels.iter().zip(&high.texels).map(|(l, h)| join(*l, *h))
-    }
-}
-
-/// The band means of the two tables' values at one point.
-fn join(low: Polarised<[f32; 3]>, high: Polarised<[f32; 3]>) -> BandMeans {
-    const _: () = assert!(SPECTRAL_BANDS <= 2 * BANDS_PER_TABLE);
-    let join = |a: [f32; 3], b: [f32; 3]| std::array::from_fn(|i| if i < 3 { a[i] } else { b[i - 3] });
-    Polarised { s: join(low.s, high.s), p: join(low.p, high.p) }
 }
 
 #[cfg(test)]
@@ -149,7 +140,9 @@ mod tests {
             .map(|b| spectrum.samples.iter().filter(|s| band_of(s.lambda_nm) == b).count())
             .collect();
         assert_eq!(sizes, [79, 78, 79, 235]);
-        let white: DVec3 = band_colours(&spectrum).iter().sum();
+        let colours = band_colours(&spectrum);
+        eprintln!("band colours m_b (Rec.709, D65): {colours:.4?}");
+        let white: DVec3 = colours.iter().sum();
         assert!((white - DVec3::ONE).abs().max_element() < 1e-12, "{white}");
         // Each band's weights sum to 1, so that a reflectance r is r in every band; the second
         // table's channels past the last band weigh nothing.

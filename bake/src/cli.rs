@@ -222,9 +222,12 @@ fn bake_command(args: &BakeArgs) -> Result<()> {
             let (written, error) = rayon::join(
                 || lut_file::write_lut(&args.out, &lut),
                 // The bake's own transform serves the report when the bake's spectrum is the reference.
-                || match base.step_nm == 1.0 {
-                    true => accuracy::measure_with(&lut, &reference, &transform, &points),
-                    false => accuracy::measure(&lut, &reference, &points),
+                || {
+                    if base.step_nm == 1.0 {
+                        accuracy::measure_with(&lut, &reference, &transform, &points)
+                    } else {
+                        accuracy::measure(&lut, &reference, &points)
+                    }
                 },
             );
             written?;

@@ -54,7 +54,7 @@ impl Envelope {
         if let Some((_, envelope)) = built.iter().find(|(samples, _)| *samples == spectrum.samples) {
             return envelope.clone();
         }
-        let envelope = Envelope::new(spectrum, f64::INFINITY).map(Arc::new);
+        let envelope = Envelope::up_to(spectrum, f64::INFINITY).map(Arc::new);
         built.push((spectrum.samples.clone(), envelope.clone()));
         envelope
     }
@@ -62,10 +62,6 @@ impl Envelope {
     /// The envelope sampled only up to `u_max` (and bounded by sum |s_j| / u^2 beyond): all that
     /// a table whose harmonics read no further needs, at a fraction of `of`'s cost.
     pub fn up_to(spectrum: &Spectrum, u_max: f64) -> Option<Envelope> {
-        Envelope::new(spectrum, u_max)
-    }
-
-    fn new(spectrum: &Spectrum, u_max: f64) -> Option<Envelope> {
         let kinks = Kinks::of(spectrum)?;
         let kinks_abs = kinks.abs_sum();
         let weight_abs: DVec3 = spectrum.samples.iter().map(|s| s.rgb_weight.abs()).sum();

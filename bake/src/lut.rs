@@ -210,7 +210,10 @@ impl Lut {
         if let Some(thin_film) = self.thin_film.as_ref().filter(|t| t.covers(d_nm)) {
             return thin_film.reflectance(d_nm, cos_theta);
         }
-        Polarised { s: self.sample_of(d_nm, cos_theta, |t| t.s), p: self.sample_of(d_nm, cos_theta, |t| t.p) }
+        let at = |half: fn(&Polarised<[f32; 3]>) -> [f32; 3]| {
+            bilinear(&self.spec, &self.texels, d_nm, cos_theta, half)
+        };
+        Polarised { s: at(|t| t.s), p: at(|t| t.p) }
     }
 
     /// What unpolarised light reflects: the mean of s and p.
@@ -218,25 +221,28 @@ impl Lut {
         let r = self.sample(d_nm, cos_theta);
         std::array::from_fn(|c| 0.5 * (r.s[c] + r.p[c]))
     }
+}
 
-    fn sample_of(
-        &self,
-        d_nm: f32,
-        cos_theta: f32,
-        half: impl Fn(&Polarised<[f32; 3]>) -> [f32; 3],
-    ) -> [f32; 3] {
-        let s = &self.spec;
-        let range = |(a, b): (f64, f64)| (a as f32, b as f32);
-        let u = s.thickness_axis.u_f32(d_nm, range(s.thickness_nm));
-        let v = s.cos_axis.u_f32(cos_theta, range(s.cos_range));
-        let (x0, tx) = texel_and_weight(u, s.width);
-        let (y0, ty) = texel_and_weight(v, s.height);
-        let at = |x: usize, y: usize| half(&self.texels[y * s.width + x]);
-        let lerp = |a: [f32; 3], b: [f32; 3], t: f32| std::array::from_fn(|c| a[c] + (b[c] - a[c]) * t);
-        let bottom = lerp(at(x0, y0), at(x0 + 1, y0), tx);
-        let top = lerp(at(x0, y0 + 1), at(x0 + 1, y0 + 1), tx);
-        lerp(bottom, top, ty)
-    }
+/// The `N` values that `values` reads from each of `texels` (row by row over `spec`'s grid),
+/// bilinear between the four samples around (d, cos theta): `Lut::sample` and the band tables'
+/// sampler, twins of the shader's `lut_corner` and its lerps.
+pub fn bilinear<T, const N: usize>(
+    spec: &LutSpec,
+    texels: &[T],
+    d_nm: f32,
+    cos_theta: f32,
+    values: impl Fn(&T) -> [f32; N],
+) -> [f32; N] {
+    let range = |(a, b): (f64, f64)| (a as f32, b as f32);
+    let u = spec.thickness_axis.u_f32(d_nm, range(spec.thickness_nm));
+    let v = spec.cos_axis.u_f32(cos_theta, range(spec.cos_range));
+    let (x0, tx) = texel_and_weight(u, spec.width);
+    let (y0, ty) = texel_and_weight(v, spec.height);
+    let at = |x: usize, y: usize| values(&texels[y * spec.width + x]);
+    let lerp = |a: [f32; N], b: [f32; N], t: f32| std::array::from_fn(|c| a[c] + (b[c] - a[c]) * t);
+    let bottom = lerp(at(x0, y0), at(x0 + 1, y0), tx);
+    let top = lerp(at(x0, y0 + 1), at(x0 + 1, y0 + 1), tx);
+    lerp(bottom, top, ty)
 }
 
 /// Lower texel index and interpolation weight of u in [0, 1] over n end-point samples.

@@ -8,7 +8,7 @@ use crate::prepare::Prepared;
 use crate::reuse::Reuse;
 use bytemuck::Zeroable;
 use std::sync::mpsc;
-use thinfilm_bake::bands::{BandMeans, BandTables};
+use thinfilm_bake::bands::BandMeans;
 use thinfilm_bake::lut::{Lut, Precision};
 use thinfilm_bake::Polarised;
 
@@ -195,7 +195,7 @@ impl<'g> GpuRenderer<'g> {
         let lut = reuse.luts(&prepared.luts, || upload_luts(gpu, &prepared.luts));
         let lut_view = lut.create_view(&array_view);
         // The band tables have a layer a film, fewer than the LUT's: within the limit it passed.
-        let band_view = upload_bands(gpu, &prepared.bands).create_view(&array_view);
+        let band_view = upload_bands(gpu, prepared).create_view(&array_view);
         let (width, height) = (prepared.view.width, prepared.view.height);
         let half = prepared.output_is_half();
         let words = output_words(prepared);
@@ -535,8 +535,8 @@ fn band_words(m: &BandMeans) -> [u32; 4] {
 
 /// The films' band tables as layers of one texture array, one a film (`band_words`), or 2x2
 /// texels of nothing where the bands are not carried (the shader binds a table whatever it reads).
-pub fn upload_bands(gpu: &Gpu, bands: &[BandTables]) -> wgpu::Texture {
-    let (width, height) = bands.first().map_or((2, 2), |b| (b.tables[0].spec.width, b.tables[0].spec.height));
+pub fn upload_bands(gpu: &Gpu, prepared: &Prepared) -> wgpu::Texture {
+    let (bands, (width, height)) = (&prepared.bands, prepared.band_table_size());
     let texture = table_array(
         gpu,
         "band tables",
@@ -544,7 +544,7 @@ pub fn upload_bands(gpu: &Gpu, bands: &[BandTables]) -> wgpu::Texture {
         lut_layers(bands.len(), Precision::Half, width, height),
     );
     for (film, tables) in bands.iter().enumerate() {
-        let words: Vec<[u32; 4]> = tables.texels().map(|m| band_words(&m)).collect();
+        let words: Vec<[u32; 4]> = tables.texels.iter().map(band_words).collect();
         write_texels(gpu, &texture, (0, film as u32), bytemuck::cast_slice(&words), (width, height), 16);
     }
     texture

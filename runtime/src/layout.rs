@@ -57,8 +57,9 @@ pub struct Params {
     pub lut_cos: [f32; 2],
     /// The full pyramid's index of the first level uploaded (`EnvMap::first_level`).
     pub env_first_level: f32,
+    /// Aligns `lut_band_size` as WGSL does.
     pub _pad: u32,
-    /// The band tables' samples (`Prepared::band_luts`).
+    /// The band tables' samples (`Prepared::band_table_size`).
     pub lut_band_size: [u32; 2],
     /// m_b of runtime/MODEL.md Eq. M8, one column (padded to 16 bytes) a band.
     pub band_colours: [[f32; 4]; SPECTRAL_BANDS],

@@ -25,12 +25,6 @@ pub struct Bands {
 }
 
 impl Bands {
-    /// No film crossed: every band passes whole.
-    pub const NONE: Bands = Bands {
-        means: Polarised { s: [1.0; SPECTRAL_BANDS], p: [1.0; SPECTRAL_BANDS] },
-        colour: Polarised { s: Vec3::ONE, p: Vec3::ONE },
-    };
-
     /// The factors of a crossing whose film has band means `r`: reflected r, passed 1 - r, whose
     /// colour is white less the reflected one's (the band colours sum to white, Eq. M8).
     pub fn reflected_and_passed(r: BandMeans, m: &BandColours) -> (Bands, Bands) {
@@ -90,8 +84,9 @@ pub struct Weight {
     pub p: Vec3,
     pub u: Vec3,
     pub s_axis: Vec3,
-    /// The spectral bands (Eq. M9), `Bands::NONE` where they are not carried.
-    pub bands: Bands,
+    /// The spectral bands (Eq. M9) of the films crossed, where they are carried; None before the
+    /// first such film (every band passes whole, and nothing is corrected).
+    pub bands: Option<Bands>,
 }
 
 /// What a film crossing passes of s light, of p light and of the diagonal part: x is the real
@@ -155,7 +150,7 @@ pub fn diagonal_sign(cos_theta: f32, film_ior: f32) -> f32 {
 impl Weight {
     /// The camera's detector: intensity alone, in any frame.
     pub const DETECTOR: Weight =
-        Weight { s: Vec3::ONE, p: Vec3::ONE, u: Vec3::ZERO, s_axis: Vec3::ZERO, bands: Bands::NONE };
+        Weight { s: Vec3::ONE, p: Vec3::ONE, u: Vec3::ZERO, s_axis: Vec3::ZERO, bands: None };
 
     /// The weight in the frame of a crossing whose s axis is `s_axis` (a unit vector normal to
     /// its plane of incidence, or zero at normal incidence, where s and p are one), met by a ray
@@ -176,13 +171,16 @@ impl Weight {
             p: i - q,
             u: if diagonal { u } else { Vec3::ZERO },
             s_axis,
-            bands: self.bands.turned(cos_2phi),
+            bands: self.bands.map(|b| b.turned(cos_2phi)),
         }
     }
 
     /// The weight before a film crossing that passes `f`.
     pub fn times(self, f: Diattenuation) -> Weight {
-        let bands = f.bands.map_or(self.bands, |b| self.bands.times(b));
+        let bands = match (self.bands, f.bands) {
+            (Some(w), Some(f)) => Some(w.times(f)),
+            (w, f) => w.or(f),
+        };
         Weight { s: self.s * f.s, p: self.p * f.p, u: self.u * f.x, s_axis: self.s_axis, bands }
     }
 
@@ -195,9 +193,9 @@ impl Weight {
     /// The RGB filters of s and of p light: the weights, corrected by the bands where they are
     /// carried (`band_colours`, Eq. M9).
     pub fn filters(self, band_colours: Option<&BandColours>) -> Polarised<Vec3> {
-        match band_colours {
-            Some(m) => {
-                let c = self.bands.correction(m);
+        match self.bands.zip(band_colours) {
+            Some((bands, m)) => {
+                let c = bands.correction(m);
                 Polarised { s: self.s + c.s, p: self.p + c.p }
             }
             None => Polarised { s: self.s, p: self.p },
@@ -207,8 +205,8 @@ impl Weight {
     /// What the camera sees of unpolarised radiance `l` arriving along the ray (Eq. M3).
     pub fn of(self, l: Vec3, band_colours: Option<&BandColours>) -> Vec3 {
         let f = 0.5 * (self.s + self.p);
-        match band_colours {
-            Some(m) => (f + self.bands.mean_correction(m)) * l,
+        match self.bands.zip(band_colours) {
+            Some((bands, m)) => (f + bands.mean_correction(m)) * l,
             None => f * l,
         }
     }
@@ -265,7 +263,7 @@ mod tests {
                 p: Vec3::splat(0.2),
                 u: Vec3::splat(-0.15),
                 s_axis: axis(from),
-                bands: Bands::NONE,
+                bands: None,
             };
             let turned = w.turned(axis(to), dir, true);
             let rotation = Rotation::between(axis(from).as_dvec3(), axis(to).as_dvec3(), -dir.as_dvec3());

@@ -210,7 +210,7 @@ impl Prepared {
     pub fn params(&self, time: f32) -> Params {
         let v = &self.view;
         let spec = &self.luts[0].spec;
-        let band_spec = self.bands.first().map_or(placeholder_lut().spec, |b| b.tables[0].spec);
+        let (band_width, band_height) = self.band_table_size();
         let colours = self.band_colours().unwrap_or([glam::Vec3::ZERO; SPECTRAL_BANDS]);
         Params {
             origin: v.origin.to_array(),
@@ -238,9 +238,15 @@ impl Prepared {
             lut_cos: [spec.cos_range.0 as f32, spec.cos_range.1 as f32],
             env_first_level: self.env.first_level as f32,
             _pad: 0,
-            lut_band_size: [band_spec.width as u32, band_spec.height as u32],
+            lut_band_size: [band_width as u32, band_height as u32],
             band_colours: colours.map(|m| m.extend(0.0).to_array()),
         }
+    }
+
+    /// The size of the band tables, or of the 2x2 texels that stand in for them where the bands
+    /// are not carried (the shader binds them whatever it reads).
+    pub fn band_table_size(&self) -> (usize, usize) {
+        self.bands.first().map_or((2, 2), |b| (b.spec.width, b.spec.height))
     }
 
     /// The band colours (Eq. M8) where the bands are carried: the layers share one spectrum.
