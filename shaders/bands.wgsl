@@ -79,14 +79,8 @@ fn band_texel(texel: vec2<u32>, film: u32) -> BandMeans {
     return BandMeans(s, p);
 }
 
-fn band_lerp(a: BandMeans, b: BandMeans, t: f32) -> BandMeans {
-    return BandMeans(a.s + (b.s - a.s) * t, a.p + (b.p - a.p) * t);
-}
-
-// Twin of `BandTables::sample`: bilinear, as `lut_sample` is, on the band tables' own grid.
+// Twin of `BandTables::sample`: the nearest texel of the band tables' own grid.
 fn band_sample(film: u32, d_nm: f32, cos_theta: f32) -> BandMeans {
     let c = lut_corner(params.lut_band_size, d_nm, cos_theta);
-    let bottom = band_lerp(band_texel(c.texel, film), band_texel(c.texel + vec2<u32>(1u, 0u), film), c.weight.x);
-    let top = band_lerp(band_texel(c.texel + vec2<u32>(0u, 1u), film), band_texel(c.texel + 1u, film), c.weight.x);
-    return band_lerp(bottom, top, c.weight.y);
+    return band_texel(c.texel + select(vec2<u32>(0u), vec2<u32>(1u), c.weight > vec2<f32>(0.5)), film);
 }

@@ -107,7 +107,7 @@ struct LutCorner {
     weight: vec2<f32>,
 }
 
-// Twin of the start of `Lut::sample_of`.
+// Twin of `lut::corner`.
 fn lut_corner(size: vec2<u32>, d_nm: f32, cos_theta: f32) -> LutCorner {
     let u = lut_axis_u(d_nm, params.lut_axes.x, params.lut_thickness_nm);
     let v = lut_axis_u(cos_theta, params.lut_axes.y, params.lut_cos);

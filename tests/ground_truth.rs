@@ -668,11 +668,11 @@ fn the_real_time_cross_terms_are_close_to_the_films_own() {
 /// With the spectral bands (Eq. M7-M9) the products of film colours along a path are corrected,
 /// and the LUT path meets the aims in every scene, the two-tone sky's interior (1.014 without)
 /// included, on both twins, and no scene's interior p99 is worse than without them (measured on
-/// the CPU twin, interior p99 without / with: 1.014 / 0.844, 0.202 / 0.148, 0.805 / 0.735,
-/// 0.525 / 0.366, 0.942 / 0.664; rim 1.767 / 1.199, 0.246 / 0.248, 0.873 / 0.652, 0.666 / 0.458,
-/// 1.007 / 0.893: the lobes' rim, far inside its aim, moves by 0.002). With one bounce instead of
+/// the CPU twin, interior p99 without / with: 1.014 / 0.859, 0.202 / 0.142, 0.805 / 0.728,
+/// 0.525 / 0.362, 0.942 / 0.687; rim 1.767 / 1.217, 0.246 / 0.249, 0.873 / 0.630, 0.666 / 0.457,
+/// 1.007 / 0.858: the lobes' rim, far inside its aim, moves by 0.003). With one bounce instead of
 /// the default's 2 (the rest of each chord series takes the later ones, Eq. M5) the bands meet the
-/// aims too (the same p99 to 0.001 in the one-bubble scenes; overlapping bubbles 0.664 / 0.930).
+/// aims too (the same p99 to 0.001 in the one-bubble scenes; overlapping bubbles 0.675 / 0.902).
 #[test]
 fn the_spectral_bands_bring_the_lut_path_within_the_aims() {
     eprintln!("| scene | path | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
@@ -711,10 +711,10 @@ fn the_spectral_bands_bring_the_lut_path_within_the_aims() {
 }
 
 /// Over a film that varies (the films of `the_rest_of_a_chord_series_helps_where_the_film_varies`),
-/// outside the aims, the bands help too: measured interior p99 without / with 2.532 / 1.794
-/// (two-tone sky) and 0.522 / 0.422 (lobes), rim 5.023 / 3.860 and 1.923 / 1.914. With one bounce
+/// outside the aims, the bands help too: measured interior p99 without / with 2.532 / 1.795
+/// (two-tone sky) and 0.522 / 0.428 (lobes), rim 5.023 / 3.941 and 1.923 / 1.910. With one bounce
 /// they bring the rim part of the way back to the default's (measured rim p99 one bounce without
-/// / with the bands: 10.0 / 7.2 and 3.3 / 2.1; interior 1.79 and 0.54 with them).
+/// / with the bands: 10.0 / 7.3 and 3.3 / 1.9; interior 1.72 and 0.55 with them).
 #[test]
 fn the_spectral_bands_help_where_the_film_varies() {
     for (scene, truth, classes) in varying_films() {

@@ -10,7 +10,7 @@
 
 use crate::airy::Polarised;
 use crate::bake::{bake_spectrum, spectrum_for};
-use crate::lut::{bilinear, LutSpec, Precision};
+use crate::lut::{nearest, LutSpec, Precision};
 use crate::spectral::{SpectralSample, Spectrum};
 use glam::DVec3;
 
@@ -117,13 +117,12 @@ impl BandTables {
         BandTables { spec: band_spec, texels: texels.collect(), colours: band_colours(&spectrum) }
     }
 
-    /// The band means at (d, cos theta), bilinear as `Lut::sample` (with no thin-film limit: that
-    /// is a colour); twin of `band_sample`.
+    /// The band means at (d, cos theta): those of the nearest texel (with no thin-film limit:
+    /// that is a colour). They only correct a product of films (Eq. M9), and against bilinear
+    /// lookups the image scenes' p99 moved by at most 0.03 either way, for one texel load a
+    /// crossing instead of four (runtime/MODEL.md §11). Twin of `band_sample`.
     pub fn sample(&self, d_nm: f32, cos_theta: f32) -> BandMeans {
-        let at = |half: fn(&BandMeans) -> [f32; SPECTRAL_BANDS]| {
-            bilinear(&self.spec, &self.texels, d_nm, cos_theta, half)
-        };
-        Polarised { s: at(|t| t.s), p: at(|t| t.p) }
+        *nearest(&self.spec, &self.texels, d_nm, cos_theta)
     }
 }
 

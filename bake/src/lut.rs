@@ -223,26 +223,38 @@ impl Lut {
     }
 }
 
+/// The lower corner of the four samples of `spec`'s grid around (d, cos theta), and the weights
+/// towards the upper ones; twin of the shader's `lut_corner`.
+fn corner(spec: &LutSpec, d_nm: f32, cos_theta: f32) -> ((usize, f32), (usize, f32)) {
+    let range = |(a, b): (f64, f64)| (a as f32, b as f32);
+    let u = spec.thickness_axis.u_f32(d_nm, range(spec.thickness_nm));
+    let v = spec.cos_axis.u_f32(cos_theta, range(spec.cos_range));
+    (texel_and_weight(u, spec.width), texel_and_weight(v, spec.height))
+}
+
 /// The `N` values that `values` reads from each of `texels` (row by row over `spec`'s grid),
-/// bilinear between the four samples around (d, cos theta): `Lut::sample` and the band tables'
-/// sampler, twins of the shader's `lut_corner` and its lerps.
-pub fn bilinear<T, const N: usize>(
+/// bilinear between the four samples around (d, cos theta): `Lut::sample`, twin of the shader's
+/// `lut_sample` lerps.
+fn bilinear<T, const N: usize>(
     spec: &LutSpec,
     texels: &[T],
     d_nm: f32,
     cos_theta: f32,
     values: impl Fn(&T) -> [f32; N],
 ) -> [f32; N] {
-    let range = |(a, b): (f64, f64)| (a as f32, b as f32);
-    let u = spec.thickness_axis.u_f32(d_nm, range(spec.thickness_nm));
-    let v = spec.cos_axis.u_f32(cos_theta, range(spec.cos_range));
-    let (x0, tx) = texel_and_weight(u, spec.width);
-    let (y0, ty) = texel_and_weight(v, spec.height);
+    let ((x0, tx), (y0, ty)) = corner(spec, d_nm, cos_theta);
     let at = |x: usize, y: usize| values(&texels[y * spec.width + x]);
     let lerp = |a: [f32; N], b: [f32; N], t: f32| std::array::from_fn(|c| a[c] + (b[c] - a[c]) * t);
     let bottom = lerp(at(x0, y0), at(x0 + 1, y0), tx);
     let top = lerp(at(x0, y0 + 1), at(x0 + 1, y0 + 1), tx);
     lerp(bottom, top, ty)
+}
+
+/// The one of `texels` (row by row over `spec`'s grid) nearest (d, cos theta) along each of the
+/// grid's axes: the band tables' sampler, twin of the shader's `band_sample`.
+pub fn nearest<'a, T>(spec: &LutSpec, texels: &'a [T], d_nm: f32, cos_theta: f32) -> &'a T {
+    let ((x0, tx), (y0, ty)) = corner(spec, d_nm, cos_theta);
+    &texels[(y0 + usize::from(ty > 0.5)) * spec.width + x0 + usize::from(tx > 0.5)]
 }
 
 /// Lower texel index and interpolation weight of u in [0, 1] over n end-point samples.
