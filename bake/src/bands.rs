@@ -119,7 +119,7 @@ impl BandTables {
 
     /// The band means at (d, cos theta): those of the nearest texel (with no thin-film limit:
     /// that is a colour). They only correct a product of films (Eq. M9), and against bilinear
-    /// lookups the image scenes' p99 moved by at most 0.03 either way, for one texel load a
+    /// lookups the image scenes' p99 moved by at most 0.035 either way, for one texel load a
     /// crossing instead of four (runtime/MODEL.md §11). Twin of `band_sample`.
     pub fn sample(&self, d_nm: f32, cos_theta: f32) -> BandMeans {
         *nearest(&self.spec, &self.texels, d_nm, cos_theta)

@@ -210,16 +210,24 @@ impl Lut {
         if let Some(thin_film) = self.thin_film.as_ref().filter(|t| t.covers(d_nm)) {
             return thin_film.reflectance(d_nm, cos_theta);
         }
-        let at = |half: fn(&Polarised<[f32; 3]>) -> [f32; 3]| {
-            bilinear(&self.spec, &self.texels, d_nm, cos_theta, half)
-        };
-        Polarised { s: at(|t| t.s), p: at(|t| t.p) }
+        Polarised { s: self.bilinear(d_nm, cos_theta, |t| t.s), p: self.bilinear(d_nm, cos_theta, |t| t.p) }
     }
 
     /// What unpolarised light reflects: the mean of s and p.
     pub fn sample_unpolarised(&self, d_nm: f32, cos_theta: f32) -> [f32; 3] {
         let r = self.sample(d_nm, cos_theta);
         std::array::from_fn(|c| 0.5 * (r.s[c] + r.p[c]))
+    }
+
+    /// The colour that `half` reads of each texel, bilinear between the four texels around
+    /// (d, cos theta); twin of the shader's `lut_sample` lerps.
+    fn bilinear(&self, d_nm: f32, cos_theta: f32, half: fn(&Polarised<[f32; 3]>) -> [f32; 3]) -> [f32; 3] {
+        let ((x0, tx), (y0, ty)) = corner(&self.spec, d_nm, cos_theta);
+        let at = |x: usize, y: usize| half(&self.texels[y * self.spec.width + x]);
+        let lerp = |a: [f32; 3], b: [f32; 3], t: f32| std::array::from_fn(|c| a[c] + (b[c] - a[c]) * t);
+        let bottom = lerp(at(x0, y0), at(x0 + 1, y0), tx);
+        let top = lerp(at(x0, y0 + 1), at(x0 + 1, y0 + 1), tx);
+        lerp(bottom, top, ty)
     }
 }
 
@@ -230,24 +238,6 @@ fn corner(spec: &LutSpec, d_nm: f32, cos_theta: f32) -> ((usize, f32), (usize, f
     let u = spec.thickness_axis.u_f32(d_nm, range(spec.thickness_nm));
     let v = spec.cos_axis.u_f32(cos_theta, range(spec.cos_range));
     (texel_and_weight(u, spec.width), texel_and_weight(v, spec.height))
-}
-
-/// The `N` values that `values` reads from each of `texels` (row by row over `spec`'s grid),
-/// bilinear between the four samples around (d, cos theta): `Lut::sample`, twin of the shader's
-/// `lut_sample` lerps.
-fn bilinear<T, const N: usize>(
-    spec: &LutSpec,
-    texels: &[T],
-    d_nm: f32,
-    cos_theta: f32,
-    values: impl Fn(&T) -> [f32; N],
-) -> [f32; N] {
-    let ((x0, tx), (y0, ty)) = corner(spec, d_nm, cos_theta);
-    let at = |x: usize, y: usize| values(&texels[y * spec.width + x]);
-    let lerp = |a: [f32; N], b: [f32; N], t: f32| std::array::from_fn(|c| a[c] + (b[c] - a[c]) * t);
-    let bottom = lerp(at(x0, y0), at(x0 + 1, y0), tx);
-    let top = lerp(at(x0, y0 + 1), at(x0 + 1, y0 + 1), tx);
-    lerp(bottom, top, ty)
 }
 
 /// The one of `texels` (row by row over `spec`'s grid) nearest (d, cos theta) along each of the
