@@ -1,5 +1,6 @@
 //! Time of a whole LUT bake against the plain 1 nm point sum of the same size:
-//! `cargo bench -p thinfilm-bake --bench bake` (`thinfilm-bake bake-times` prints more sizes).
+//! `cargo bench -p thinfilm-bake --bench bake` (`thinfilm-bake bake-times` prints more sizes, and
+//! with `--numpy` the same sum in numpy, `point_sum.py` beside this file).
 //! The parts that the bake's cost model weighs (`transform::lut_rows`), on one core:
 //! `RAYON_NUM_THREADS=1 cargo bench -p thinfilm-bake --bench bake -- parts`.
 

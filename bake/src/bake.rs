@@ -244,3 +244,43 @@ impl Phasors {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// bake/benches/point_sum.py, which `thinfilm-bake bake-times --numpy` times, sums what
+    /// `bake_point_sum` sums: each texel within 1e-9 of it. Ignored, as it needs python3 with numpy:
+    /// `cargo test --release -p thinfilm-bake --lib numpy -- --ignored`.
+    #[test]
+    #[ignore]
+    fn the_numpy_point_sum_is_the_point_sum() {
+        let spec = LutSpec { width: 64, height: 16, ..LutSpec::soap_default() };
+        let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/point_sum.py");
+        let output = std::process::Command::new("python3")
+            .args([script, "64", "16", "--texels"])
+            .output()
+            .expect("python3 runs");
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        let stdout = String::from_utf8(output.stdout).unwrap();
+        let numpy: Vec<Vec<f64>> =
+            stdout.lines().skip(1).map(|l| l.split(' ').map(|c| c.parse().unwrap()).collect()).collect();
+        let rust = bake_point_sum(&spec);
+        assert_eq!(numpy.len(), rust.len());
+        let mut compared = 0;
+        for (i, (n, r)) in numpy.iter().zip(&rust).enumerate() {
+            let r = [r.s.to_array(), r.p.to_array()].concat();
+            // At grazing incidence on the bare interface Eq. 5 is 0/0 in f64; the script takes its
+            // limit, R = 1.
+            if r.iter().any(|c| c.is_nan()) {
+                assert_eq!((i / spec.width, i % spec.width), (0, 0), "only the corner is 0/0");
+                continue;
+            }
+            for (n, r) in n.iter().zip(&r) {
+                assert!((n - r).abs() <= 1e-9 * r.abs().max(1e-3), "texel {i}: {n} against {r}");
+            }
+            compared += 1;
+        }
+        assert_eq!(compared, rust.len() - 1);
+    }
+}

@@ -50,6 +50,10 @@ struct BakeTimesArgs {
     /// Rounds of every size and method, taking turns; each figure is the fastest round.
     #[arg(long, default_value_t = 3)]
     rounds: usize,
+    /// Time the same point sum in numpy as well, in the same turns (bake/benches/point_sum.py;
+    /// needs python3 with numpy).
+    #[arg(long)]
+    numpy: bool,
 }
 
 #[derive(Args)]
@@ -364,7 +368,7 @@ fn bake_times(args: &BakeTimesArgs) -> Result<()> {
         .iter()
         .map(|&(width, height)| LutSpec { width, height, ..LutSpec::soap_default() })
         .collect();
-    let mut best = vec![[f64::INFINITY; 2]; specs.len()];
+    let mut best = vec![[f64::INFINITY; 3]; specs.len()];
     let time = |f: &dyn Fn()| {
         let started = Instant::now();
         f();
@@ -375,12 +379,53 @@ fn bake_times(args: &BakeTimesArgs) -> Result<()> {
         for (spec, best) in specs.iter().zip(best.iter_mut()) {
             best[0] = best[0].min(time(&|| drop(std::hint::black_box(bake::bake_point_sum(spec)))));
             best[1] = best[1].min(time(&|| drop(std::hint::black_box(bake::bake(spec, &|_| {})))));
+            if args.numpy {
+                best[2] = best[2].min(numpy_point_sum_seconds(spec)?);
+            }
         }
     }
-    println!("| size | plain 1 nm point sum | bake (transform) | speed-up |");
-    println!("|---|---|---|---|");
-    for (spec, [plain, fast]) in specs.iter().zip(best) {
-        println!("| {}x{} | {plain:.3} s | {fast:.3} s | {:.1}x |", spec.width, spec.height, plain / fast);
+    if args.numpy {
+        println!(
+            "| size | plain 1 nm point sum | numpy point sum | bake (transform) | speed-up | over numpy |"
+        );
+        println!("|---|---|---|---|---|---|");
+    } else {
+        println!("| size | plain 1 nm point sum | bake (transform) | speed-up |");
+        println!("|---|---|---|---|");
+    }
+    for (spec, [plain, fast, numpy]) in specs.iter().zip(best) {
+        let size = format!("{}x{}", spec.width, spec.height);
+        if args.numpy {
+            println!(
+                "| {size} | {plain:.3} s | {numpy:.3} s | {fast:.3} s | {:.1}x | {:.1}x |",
+                plain / fast,
+                numpy / fast
+            );
+        } else {
+            println!("| {size} | {plain:.3} s | {fast:.3} s | {:.1}x |", plain / fast);
+        }
     }
     Ok(())
+}
+
+/// The seconds bake/benches/point_sum.py reports for its numpy point sum over `spec`'s grid (the
+/// default soap LUT's, resized), its interpreter's start-up not counted.
+fn numpy_point_sum_seconds(spec: &LutSpec) -> Result<f64> {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/point_sum.py");
+    let output = std::process::Command::new("python3")
+        .arg(script)
+        .args([spec.width.to_string(), spec.height.to_string()])
+        .output()
+        .with_context(|| format!("--numpy: running python3 {script} (it needs python3 with numpy)"))?;
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    if !output.status.success() {
+        bail!(
+            "--numpy: python3 {script} failed ({}; it needs python3 with numpy): {}",
+            output.status,
+            String::from_utf8_lossy(&output.stderr).trim()
+        );
+    }
+    stdout.lines().next().and_then(|l| l.trim().parse().ok()).with_context(|| {
+        format!("--numpy: python3 {script} printed {stdout:?}, expected its seconds on the first line")
+    })
 }
