@@ -9,8 +9,7 @@ use std::hint::black_box;
 use thinfilm_bake::bake;
 use thinfilm_bake::lut::LutSpec;
 use thinfilm_bake::spectral::DirectSum;
-use thinfilm_bake::transform::{Harmonics, SpectralTransform, ONLY_P, ONLY_S};
-use thinfilm_bake::Polarised;
+use thinfilm_bake::transform::{Harmonics, SpectralTransform};
 
 fn bake_time(c: &mut Criterion) {
     let mut group = c.benchmark_group("bake");
@@ -44,10 +43,7 @@ fn bake_parts(c: &mut Criterion) {
     });
     // Texels at an angle the transform serves, every 8th column.
     let film = spec.stack.at(0.3);
-    let harmonics = Polarised {
-        s: Harmonics::of_light(&film, ONLY_S).expect("a propagating film"),
-        p: Harmonics::of_light(&film, ONLY_P).expect("a propagating film"),
-    };
+    let harmonics = Harmonics::of(&film).expect("a propagating film");
     let texels: Vec<f64> = (1..spec.width).step_by(8).map(|i| spec.thickness_at(i)).collect();
     let count = |h: &Harmonics, d: f64| h.count_at(h.phase_per_nm * d, None).expect("within the series");
     let total: usize = texels.iter().map(|&d| count(&harmonics.s, d) + count(&harmonics.p, d)).sum();

@@ -96,7 +96,8 @@ impl Envelope {
 
     /// max_c E_c(u) / sum |w_c|: how far |F_c| has decayed from u on, relative to its bound anywhere.
     pub fn relative(&self, u: f64) -> f64 {
-        let i = (u / self.du).floor() as usize;
+        // `as usize` truncates and saturates at 0: the floor, without a call to libm's floor.
+        let i = (u / self.du) as usize;
         match self.tail_relative.get(i) {
             Some(&e) => e,
             None => (self.kinks / (u * u) / self.weight_abs).max_element().min(1.0),
@@ -105,7 +106,7 @@ impl Envelope {
 
     /// E_c(u): at least max |F_c(u')| over u' >= u, per channel.
     pub fn at(&self, u: f64) -> DVec3 {
-        let i = (u / self.du).floor() as usize;
+        let i = (u / self.du) as usize;
         match self.tail_max.get(i) {
             Some(&e) => e,
             None => self.kinks / (u * u),

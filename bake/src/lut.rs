@@ -250,7 +250,8 @@ pub fn nearest<'a, T>(spec: &LutSpec, texels: &'a [T], d_nm: f32, cos_theta: f32
 /// Lower texel index and interpolation weight of u in [0, 1] over n end-point samples.
 fn texel_and_weight(u: f32, n: usize) -> (usize, f32) {
     let x = u * (n - 1) as f32;
-    let i = (x.floor() as usize).min(n - 2);
+    // `as usize` truncates and saturates at 0: the floor, without a call to libm's floor.
+    let i = (x as usize).min(n - 2);
     (i, x - i as f32)
 }
 

@@ -25,78 +25,56 @@ pub const MAX_HARMONICS: usize = 256;
 /// larger one (a sharp fringe near grazing incidence) is summed directly.
 const MAX_COEFFICIENT_SUM: f64 = 64.0;
 
-/// Unpolarised light: half s, half p.
-pub const UNPOLARISED: Polarised = Polarised { s: 0.5, p: 0.5 };
-/// s light alone, and p light alone: a polarised LUT's two halves.
-pub const ONLY_S: Polarised = Polarised { s: 1.0, p: 0.0 };
-pub const ONLY_P: Polarised = Polarised { s: 0.0, p: 1.0 };
-
-/// The wavelength-free Fourier coefficients of one film at one angle for light of given
-/// polarisation (Eq. 20).
-#[derive(Clone, Debug)]
+/// The wavelength-free Fourier coefficients of one polarisation's reflectance, one film at one
+/// angle (Eq. 20): C_m = 2 B q^(m-1), a geometric series, so that nothing is stored per harmonic.
+#[derive(Clone, Copy, Debug)]
 pub struct Harmonics {
-    /// The incoherent reflectance (Eq. 7), (A0_s + A0_p) / 2 for unpolarised light.
+    /// The incoherent reflectance A0 (Eq. 7).
     pub incoherent: f64,
     /// 4 pi n2 cos(theta_2): harmonic m of a film of thickness d is read at u = m phase_per_nm d.
     pub phase_per_nm: f64,
-    /// C_m = B_s q_s^(m-1) + B_p q_p^(m-1) for m = 1, 2, ..., up to MAX_HARMONICS.
-    pub c: Vec<Complex64>,
-    /// rest[m] >= sum_{k > m} |C_k| (Eq. 21), and prefix[m] = sum_{k <= m} |C_k| (Eq. 22), for
-    /// m = 0..=c.len().
-    rest: Vec<f64>,
-    prefix: Vec<f64>,
+    b: Complex64,
+    q: Complex64,
+    abs_q: f64,
+    /// sum_{m >= 1} |C_m| = 2 |B| / (1 - |q|): the rest after M harmonics is this times |q|^M (Eq. 21).
+    abs_sum: f64,
+    /// The harmonics that leave a rest within TAYLOR_TOLERANCE / 2 without the envelope, at most
+    /// MAX_HARMONICS: no count is larger.
+    series: usize,
 }
 
 impl Harmonics {
-    /// None for a film without a real phase (grazing incidence, evanescent film).
-    pub fn new(film: &FilmAtAngle) -> Option<Harmonics> {
-        Harmonics::of_light(film, UNPOLARISED)
-    }
-
-    /// The harmonics of light that is the fraction `light.s` s and `light.p` p polarised.
-    pub fn of_light(film: &FilmAtAngle, light: Polarised) -> Option<Harmonics> {
+    /// The harmonics of s light and of p light; None for a film without a real phase (grazing
+    /// incidence, evanescent film).
+    pub fn of(film: &FilmAtAngle) -> Option<Polarised<Harmonics>> {
         let (phase_per_nm, s, p) = film.propagating()?;
-        let ((b_s, q_s), (b_p, q_p)) = (s.fourier(), p.fourier());
-        // Eq. 20 with the weights of each polarisation (1/2 each for unpolarised light).
-        let (b_s, b_p) = (b_s * (2.0 * light.s), b_p * (2.0 * light.p));
-        let abs = |c: Complex64| c.norm_sqr().sqrt();
-        let (qs, qp) = (abs(q_s), abs(q_p));
-        // Eq. 21: the terms after the first M weigh at most |B| |q|^M / (1 - |q|) each polarisation;
-        // each step of M multiplies the s part by |q_s| and the p part by |q_p|.
-        let (mut rest_s, mut rest_p) = (abs(b_s) / (1.0 - qs), abs(b_p) / (1.0 - qp));
-        let (mut term_s, mut term_p) = (b_s, b_p);
-        // Sized once: the error report builds harmonics at every one of its points, on every
-        // core, and growing three vectors there cost more than the sums themselves.
-        let (mut c, mut rest, mut prefix) = (
-            Vec::with_capacity(MAX_HARMONICS),
-            Vec::with_capacity(MAX_HARMONICS + 1),
-            Vec::with_capacity(MAX_HARMONICS + 1),
-        );
-        rest.push(rest_s + rest_p);
-        prefix.push(0.0);
-        while rest_s + rest_p > 0.5 * TAYLOR_TOLERANCE && c.len() < MAX_HARMONICS {
-            let c_m = term_s + term_p;
-            c.push(c_m);
-            (term_s, term_p) = (term_s * q_s, term_p * q_p);
-            (rest_s, rest_p) = (rest_s * qs, rest_p * qp);
-            rest.push(rest_s + rest_p);
-            prefix.push(prefix[prefix.len() - 1] + abs(c_m));
-        }
-        let incoherent = light.s * s.incoherent() + light.p * p.incoherent();
-        Some(Harmonics { incoherent, phase_per_nm, c, rest, prefix })
+        let one = |series: &crate::airy::AirySeries| {
+            // R = A0 + 2 Re[B sum_m q^(m-1) e^{i m delta}] (Eq. 6): C_m takes the 2.
+            let (b, q) = series.fourier();
+            let (b, abs_q) = (2.0 * b, q.norm());
+            let abs_sum = b.norm() / (1.0 - abs_q);
+            let (mut rest, mut length) = (abs_sum, 0);
+            while rest > 0.5 * TAYLOR_TOLERANCE && length < MAX_HARMONICS {
+                rest *= abs_q;
+                length += 1;
+            }
+            Harmonics { incoherent: series.incoherent(), phase_per_nm, b, q, abs_q, abs_sum, series: length }
+        };
+        Some(Polarised { s: one(&s), p: one(&p) })
     }
 
     /// How many harmonics a film with u_1 = phase_per_nm d needs (Eq. 21): the first M after which
     /// the rest, read where |F_c| is at most `envelope`'s bound from (M + 1) u_1 on (or its weight
-    /// without one), is within TAYLOR_TOLERANCE / 2 per unit of weight. None where the kept series
-    /// is not enough or its sum of |C_m| is beyond the table's interpolation bound (Eq. 22).
+    /// without one), is within TAYLOR_TOLERANCE / 2 per unit of weight. None where more than
+    /// MAX_HARMONICS would be needed or their sum of |C_m| is beyond the table's interpolation
+    /// bound (Eq. 22).
     pub fn count_at(&self, u_1: f64, envelope: Option<&Envelope>) -> Option<usize> {
-        // Both factors fall with m, so the first M is found by bisection.
+        // Both factors fall with m, so the first M is found by bisection, at most `series` deep.
         let within = |m: usize| {
             let decay = envelope.map_or(1.0, |e| e.relative((m + 1) as f64 * u_1));
-            self.rest[m] * decay <= 0.5 * TAYLOR_TOLERANCE
+            self.abs_sum * self.abs_q.powi(m as i32) * decay <= 0.5 * TAYLOR_TOLERANCE
         };
-        let (mut m, mut end) = (0, self.c.len() + 1);
+        let (mut m, mut end) = (0, self.series + 1);
         while m < end {
             let mid = (m + end) / 2;
             if within(mid) {
@@ -105,10 +83,8 @@ impl Harmonics {
                 m = mid + 1;
             }
         }
-        if m > self.c.len() {
-            return None;
-        }
-        (self.prefix[m] <= MAX_COEFFICIENT_SUM).then_some(m)
+        let prefix = self.abs_sum * (1.0 - self.abs_q.powi(m as i32));
+        (m <= self.series && prefix <= MAX_COEFFICIENT_SUM).then_some(m)
     }
 }
 
@@ -178,9 +154,8 @@ impl SpectralTransform {
     /// The direct sum's colour within its own bound (Eq. 20 where the film's harmonics allow,
     /// the direct sum itself elsewhere), for a transform built from `sum`'s spectrum.
     pub fn film_rgb_or_sum(&self, sum: &DirectSum, film: &FilmAtAngle, d_nm: f64) -> Polarised<DVec3> {
-        let harmonics = Harmonics::of_light(film, ONLY_S).zip(Harmonics::of_light(film, ONLY_P));
-        harmonics
-            .and_then(|(s, p)| self.film_rgb_polarised(&Polarised { s, p }, d_nm))
+        Harmonics::of(film)
+            .and_then(|h| self.film_rgb_polarised(&h, d_nm))
             .unwrap_or_else(|| sum.film_rgb_polarised_at(film, d_nm))
     }
 
@@ -216,9 +191,11 @@ impl SpectralTransform {
         if most as f64 * u_1 > self.u_max() {
             return None;
         }
-        // e^{i m u_1 kappa_0}, the factor taken out of G, advances by one multiplication per m.
+        // C_m e^{i m u_1 kappa_0}, with the factor taken out of G, advances by one multiplication
+        // per m: by q e^{i u_1 kappa_0}.
         let shift_1 = Complex64::from_polar(1.0, u_1 * self.kappa_0);
-        let mut shift = shift_1;
+        let mut k = harmonics.map(|h| h.b * shift_1);
+        let step = harmonics.map(|h| h.q * shift_1);
         let mut rgb = [[0.0; 3]; N];
         for m in 0..most {
             let x = (m + 1) as f64 * u_1 / self.du;
@@ -230,15 +207,14 @@ impl SpectralTransform {
                 let (a, b) = (&g_a[c], &g_b[c]);
                 a[0] * h[0] + a[1] * h[1] + a[2] * h[2] + b[0] * h[3] + b[1] * h[4] + b[2] * h[5]
             });
-            for ((out, light), &count) in rgb.iter_mut().zip(harmonics).zip(&counts) {
+            for (((out, k), step), &count) in rgb.iter_mut().zip(&mut k).zip(&step).zip(&counts) {
                 if m < count {
-                    let k = light.c[m] * shift;
                     for (o, g) in out.iter_mut().zip(&g) {
                         *o += k.re * g.re - k.im * g.im;
                     }
                 }
+                *k *= step;
             }
-            shift *= shift_1;
         }
         let mut out = [DVec3::ZERO; N];
         for ((o, rgb), h) in out.iter_mut().zip(rgb).zip(harmonics) {
@@ -313,7 +289,7 @@ pub fn lut_rows(
     let rows: Vec<Option<Polarised<Harmonics>>> = (0..spec.height)
         .map(|row| {
             let film = spec.stack.at(spec.cos_at(row));
-            Some(Polarised { s: Harmonics::of_light(&film, ONLY_S)?, p: Harmonics::of_light(&film, ONLY_P)? })
+            Harmonics::of(&film)
         })
         .collect();
     let thickness: Vec<f64> = (0..spec.width).map(|i| spec.thickness_at(i)).collect();
@@ -440,19 +416,23 @@ mod tests {
                 let cos_theta_1: f64 = rng.random_range(0.0..=1.0);
                 let d_nm = rng.random_range(0.0..d_max) * rng.random_range(0.0..1.0);
                 let film = stack.at(cos_theta_1);
-                let Some(h) = Harmonics::new(&film) else { continue };
-                let Some([got]) = transform.film_rgbs([&h], d_nm) else { continue };
+                let Some(h) = Harmonics::of(&film) else { continue };
+                let Some(got) = transform.film_rgb_polarised(&h, d_nm) else { continue };
                 used += 1;
-                let u_1 = h.phase_per_nm * d_nm;
-                harmonics += h.count_at(u_1, transform.envelope.as_deref()).unwrap_or(0);
-                unenveloped += h.count_at(u_1, None).unwrap_or(0);
-                let want = spectrum.film_rgb_at(&film, d_nm);
-                let error = ((got - want).abs() / weight_abs).max_element();
-                assert!(
-                    error <= 2.0 * TAYLOR_TOLERANCE,
-                    "{truncation}: {stack:?} cos {cos_theta_1} d {d_nm}: {got} vs {want}"
-                );
-                worst = worst.max(error);
+                let u_1 = h.s.phase_per_nm * d_nm;
+                for h in [&h.s, &h.p] {
+                    harmonics += h.count_at(u_1, transform.envelope.as_deref()).unwrap_or(0);
+                    unenveloped += h.count_at(u_1, None).unwrap_or(0);
+                }
+                let want = spectrum.film_rgb_polarised_at(&film, d_nm);
+                for (got, want) in [(got.s, want.s), (got.p, want.p)] {
+                    let error = ((got - want).abs() / weight_abs).max_element();
+                    assert!(
+                        error <= 2.0 * TAYLOR_TOLERANCE,
+                        "{truncation}: {stack:?} cos {cos_theta_1} d {d_nm}: {got} vs {want}"
+                    );
+                    worst = worst.max(error);
+                }
             }
             eprintln!(
                 "transform against the direct sum, truncated by the {truncation}: {used} films, \
