@@ -333,8 +333,8 @@ pub fn lut_rows(
         reach / du * TABLE_SAMPLE_NS
             + needs.iter().zip(columns).map(|(n, &c)| row_cost(n, c, reach)).sum::<f64>()
     };
-    // Candidates: each row's reach at a few quantiles of its texels.
-    let reach = needs
+    // Candidates: each row's reach at a few quantiles of its texels, each costed once, on every core.
+    let candidates: Vec<f64> = needs
         .iter()
         .flatten()
         .flat_map(|(reaches, _)| {
@@ -344,8 +344,10 @@ pub fn lut_rows(
         })
         .flatten()
         .chain([0.0])
-        .min_by(|a, b| cost(*a).total_cmp(&cost(*b)))
-        .expect("at least the empty table");
+        .collect();
+    let costs: Vec<f64> = candidates.par_iter().map(|&reach| cost(reach)).collect();
+    let (&reach, _) =
+        candidates.iter().zip(&costs).min_by(|a, b| a.1.total_cmp(b.1)).expect("at least the empty table");
     let rows = rows
         .into_iter()
         .zip(needs.iter().zip(columns))
