@@ -6,7 +6,7 @@
 //! interpolation are bounded, so that a colour is within TAYLOR_TOLERANCE (per unit of the
 //! channel's absolute weight) of Eq. 8 summed exactly, as the direct sum is.
 
-use crate::airy::{FilmAtAngle, Hat, Polarised, TAYLOR_TOLERANCE};
+use crate::airy::{AirySeries, FilmAtAngle, Hat, Polarised, TAYLOR_TOLERANCE};
 use crate::coherence::Envelope;
 use crate::kinks::Kinks;
 use crate::lut::LutSpec;
@@ -48,7 +48,7 @@ impl Harmonics {
     /// incidence, evanescent film).
     pub fn of(film: &FilmAtAngle) -> Option<Polarised<Harmonics>> {
         let (phase_per_nm, s, p) = film.propagating()?;
-        let one = |series: &crate::airy::AirySeries| {
+        let one = |series: &AirySeries| {
             // R = A0 + 2 Re[B sum_m q^(m-1) e^{i m delta}] (Eq. 6): C_m takes the 2.
             let (b, q) = series.fourier();
             let (b, abs_q) = (2.0 * b, q.norm());
