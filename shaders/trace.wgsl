@@ -425,35 +425,6 @@ fn reflection(s: Shaded, bubble: u32, spread: f32, w: Weight) -> Ray {
     return Ray(s.point, s.reflected, spread + s.spread_gain, bubble, w);
 }
 
-// Twin of `Tracer::trace_on`: crossings along the ray reflect into `onward` or the environment.
-fn trace_on(ray: Ray, t_start: f32, onward: ptr<function, Onward>) -> vec3<f32> {
-    let origin = ray.origin;
-    let dir = ray.dir;
-    let spread = ray.spread;
-    let from_bubble = ray.from_bubble;
-    var radiance = vec3<f32>(0.0);
-    var w = ray.w;
-    var t_min = t_start;
-    for (var i = 0u; i < MAX_CROSSINGS; i++) {
-        let hit = reflected_crossing(origin, dir, t_min, from_bubble);
-        if !hit.found {
-            break;
-        }
-        let s = shade_crossing(origin, dir, hit, spread * hit.t);
-        let split = split_weight(s, w);
-        let reflected = reflection(s, hit.bubble, spread, split.reflected);
-        if ONWARD_REFLECTIONS && (*onward).taken < ONWARD_RAYS && weight_largest(reflected.w) >= ONWARD_CUT {
-            onward_push(onward, reflected);
-            (*onward).taken += 1u;
-        } else {
-            radiance += weight_of(reflected.w, env_lookup(reflected.dir, reflected.spread));
-        }
-        w = split.transmitted;
-        t_min = hit.t;
-    }
-    return radiance + weight_of(w, env_lookup(dir, spread));
-}
-
 // Twin of `trace::REFLECTED_CUT`.
 const REFLECTED_CUT: f32 = 1e-3;
 
@@ -469,7 +440,11 @@ fn weight_largest(w: Weight) -> f32 {
     return max(max_element3(abs(w.s)), max_element3(abs(w.p)));
 }
 
-// Twin of `Tracer::trace_reflected` (Eq. M4, M5).
+// Twin of `Tracer::trace_reflected` (Eq. M4, M5): each bounce one walk along the ray, its first
+// crossing the bounce and the rest those of the light the bounce passed, which reflect into
+// `onward` or the environment. One place shades the crossings of both: a bounce and then a walk
+// of its own beyond it, two copies of the crossing code, run slower on llvmpipe for the same
+// crossings (runtime/MODEL.md, Eq. M4).
 fn trace_reflected(ray: Ray, onward: ptr<function, Onward>) -> vec3<f32> {
     var origin = ray.origin;
     var dir = ray.dir;
@@ -486,29 +461,59 @@ fn trace_reflected(ray: Ray, onward: ptr<function, Onward>) -> vec3<f32> {
         if weight_largest(w) < REFLECTED_CUT {
             return radiance + weight_of(w, env_lookup(dir, spread));
         }
-        let hit = reflected_crossing(origin, dir, self_offset(from_bubble), from_bubble);
-        if !hit.found {
+        var walk_origin = origin;
+        var walk_from = from_bubble;
+        var t_min = self_offset(from_bubble);
+        var passed = w;
+        var bounced = false;
+        var next = ray;
+        var seen_on = vec3<f32>(0.0);
+        for (var i = 0u; i <= MAX_CROSSINGS; i++) {
+            let hit = reflected_crossing(walk_origin, dir, t_min, walk_from);
+            if !hit.found {
+                break;
+            }
+            let s = shade_crossing(walk_origin, dir, hit, spread * hit.t);
+            let split = split_weight(s, passed);
+            passed = split.transmitted;
+            if bounced {
+                // A film beyond the bounce, where the light it passed goes on.
+                let reflected = reflection(s, hit.bubble, spread, split.reflected);
+                if ONWARD_REFLECTIONS && (*onward).taken < ONWARD_RAYS && weight_largest(reflected.w) >= ONWARD_CUT {
+                    onward_push(onward, reflected);
+                    (*onward).taken += 1u;
+                } else {
+                    seen_on += weight_of(reflected.w, env_lookup(reflected.dir, reflected.spread));
+                }
+                t_min = hit.t;
+                continue;
+            }
+            if hit.bubble != from_bubble {
+                sum = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
+                band_sum = BandMeans(vec4<f32>(0.0), vec4<f32>(0.0));
+                bounces = 0.0;
+            }
+            let r = capped_reflectance(s);
+            sum = FilmReflectance(sum.s + r.s, sum.p + r.p);
+            if SPECTRAL_BANDS {
+                band_sum = BandMeans(band_sum.s + s.band_means.s, band_sum.p + s.band_means.p);
+            }
+            bounces += 1.0;
+            bounced = true;
+            next = reflection(s, hit.bubble, spread, split.reflected);
+            walk_origin = s.point;
+            walk_from = hit.bubble;
+            t_min = self_offset(hit.bubble);
+        }
+        if !bounced {
             return radiance + weight_of(w, env_lookup(dir, spread));
         }
-        let s = shade_crossing(origin, dir, hit, spread * hit.t);
-        let split = split_weight(s, w);
-        radiance += trace_on(Ray(s.point, dir, spread, hit.bubble, split.transmitted), self_offset(hit.bubble), onward);
-        if hit.bubble != from_bubble {
-            sum = FilmReflectance(vec3<f32>(0.0), vec3<f32>(0.0));
-            band_sum = BandMeans(vec4<f32>(0.0), vec4<f32>(0.0));
-            bounces = 0.0;
-        }
-        origin = s.point;
-        dir = s.reflected;
-        spread += s.spread_gain;
-        from_bubble = hit.bubble;
-        w = split.reflected;
-        let r = capped_reflectance(s);
-        sum = FilmReflectance(sum.s + r.s, sum.p + r.p);
-        if SPECTRAL_BANDS {
-            band_sum = BandMeans(band_sum.s + s.band_means.s, band_sum.p + s.band_means.p);
-        }
-        bounces += 1.0;
+        radiance += seen_on + weight_of(passed, env_lookup(dir, spread));
+        origin = next.origin;
+        dir = next.dir;
+        spread = next.spread;
+        from_bubble = next.from_bubble;
+        w = next.w;
     }
     if CHORD_REST {
         let mean = FilmReflectance(sum.s / bounces, sum.p / bounces);

@@ -274,38 +274,15 @@ impl Tracer<'_> {
         (t > t_min).then_some(Crossing { t, bubble: from_bubble })
     }
 
-    /// What the camera sees along `ray` as it goes on through the films it meets beyond `t_start`,
-    /// each of them reflecting into `onward` (Eq. M6) or the environment; twin of `trace_on`.
-    fn trace_on(&self, ray: Ray, t_start: f32, onward: &mut Onward) -> Vec3 {
-        let Ray { origin, dir, spread, from_bubble, mut w } = ray;
-        let mut radiance = Vec3::ZERO;
-        let mut t_min = t_start;
-        for _ in 0..MAX_CROSSINGS {
-            let Some(hit) = self.reflected_crossing(origin, dir, t_min, from_bubble) else { break };
-            let s = self.shade(origin, dir, hit, spread * hit.t);
-            let (reflected, transmitted) = s.split(w, self.band_colours.as_ref());
-            let reflected = s.reflection(hit.bubble, spread, reflected);
-            if self.transport.onward_reflections
-                && onward.taken < ONWARD_RAYS
-                && reflected.w.largest() >= ONWARD_CUT
-            {
-                onward.rays.push(reflected);
-                onward.taken += 1;
-            } else {
-                radiance += self.seen(reflected.w, self.env(reflected.dir, reflected.spread));
-            }
-            w = transmitted;
-            t_min = hit.t;
-        }
-        radiance + self.seen(w, self.env(dir, spread))
-    }
-
     /// What the camera sees, with weight `w`, along a reflected ray (Eq. M4): at the first film
-    /// it meets, the light it passes goes on (`trace_on`) and the light it reflects is followed
-    /// again, `reflected_bounces` times; what is left then goes on along the rest of its chord
-    /// series (`chord_rest`, Eq. M5) or, with that off, below the cut or once it has left every
-    /// bubble, leaves whole in its direction. Inside one bubble this is the chord series of its
-    /// internal bounces. Twin of `trace_reflected`.
+    /// it meets, the bounce, the light it passes goes on through the films beyond, each of them
+    /// reflecting into `onward` (Eq. M6) or the environment, and the light it reflects is
+    /// followed again, `reflected_bounces` times; what is left then goes on along the rest of its
+    /// chord series (`chord_rest`, Eq. M5) or, with that off, below the cut or once it has left
+    /// every bubble, leaves whole in its direction. Inside one bubble this is the chord series of
+    /// its internal bounces. Each bounce is one walk along the ray, its first crossing the bounce
+    /// and the rest those of the light passed on, so that the shader shades crossings at one
+    /// place. Twin of `trace_reflected`.
     fn trace_reflected(&self, ray: Ray, onward: &mut Onward) -> Vec3 {
         let Ray { mut origin, mut dir, mut spread, mut from_bubble, mut w } = ray;
         let mut radiance = Vec3::ZERO;
@@ -319,26 +296,48 @@ impl Tracer<'_> {
             if w.largest() < REFLECTED_CUT {
                 return radiance + self.seen(w, self.env(dir, spread));
             }
-            let offset = self_offset(&self.bubbles[from_bubble as usize]);
-            let Some(hit) = self.reflected_crossing(origin, dir, offset, from_bubble) else {
+            let (mut walk_origin, mut walk_from) = (origin, from_bubble);
+            let mut t_min = self_offset(&self.bubbles[from_bubble as usize]);
+            let (mut passed, mut next, mut seen_on) = (w, None, Vec3::ZERO);
+            for _ in 0..=MAX_CROSSINGS {
+                let Some(hit) = self.reflected_crossing(walk_origin, dir, t_min, walk_from) else { break };
+                let s = self.shade(walk_origin, dir, hit, spread * hit.t);
+                let (reflected, transmitted) = s.split(passed, self.band_colours.as_ref());
+                passed = transmitted;
+                if next.is_some() {
+                    // A film beyond the bounce, where the light it passed goes on.
+                    let reflected = s.reflection(hit.bubble, spread, reflected);
+                    if self.transport.onward_reflections
+                        && onward.taken < ONWARD_RAYS
+                        && reflected.w.largest() >= ONWARD_CUT
+                    {
+                        onward.rays.push(reflected);
+                        onward.taken += 1;
+                    } else {
+                        seen_on += self.seen(reflected.w, self.env(reflected.dir, reflected.spread));
+                    }
+                    t_min = hit.t;
+                    continue;
+                }
+                if hit.bubble != from_bubble {
+                    (sum, band_sum, bounces) = (Polarised { s: Vec3::ZERO, p: Vec3::ZERO }, NO_BAND_SUM, 0.0);
+                }
+                let r = s.capped();
+                (sum, bounces) = (Polarised { s: sum.s + r.s, p: sum.p + r.p }, bounces + 1.0);
+                if let Some(b) = s.band_means {
+                    for k in 0..SPECTRAL_BANDS {
+                        (band_sum.s[k], band_sum.p[k]) = (band_sum.s[k] + b.s[k], band_sum.p[k] + b.p[k]);
+                    }
+                }
+                next = Some(s.reflection(hit.bubble, spread, reflected));
+                (walk_origin, walk_from) = (s.point, hit.bubble);
+                t_min = self_offset(&self.bubbles[hit.bubble as usize]);
+            }
+            let Some(bounce) = next else {
                 return radiance + self.seen(w, self.env(dir, spread));
             };
-            let s = self.shade(origin, dir, hit, spread * hit.t);
-            let (reflected, transmitted) = s.split(w, self.band_colours.as_ref());
-            let after = self_offset(&self.bubbles[hit.bubble as usize]);
-            let passed = Ray { origin: s.point, dir, spread, from_bubble: hit.bubble, w: transmitted };
-            radiance += self.trace_on(passed, after, onward);
-            if hit.bubble != from_bubble {
-                (sum, band_sum, bounces) = (Polarised { s: Vec3::ZERO, p: Vec3::ZERO }, NO_BAND_SUM, 0.0);
-            }
-            Ray { origin, dir, spread, from_bubble, w } = s.reflection(hit.bubble, spread, reflected);
-            let r = s.capped();
-            (sum, bounces) = (Polarised { s: sum.s + r.s, p: sum.p + r.p }, bounces + 1.0);
-            if let Some(b) = s.band_means {
-                for k in 0..SPECTRAL_BANDS {
-                    (band_sum.s[k], band_sum.p[k]) = (band_sum.s[k] + b.s[k], band_sum.p[k] + b.p[k]);
-                }
-            }
+            radiance += seen_on + self.seen(passed, self.env(dir, spread));
+            Ray { origin, dir, spread, from_bubble, w } = bounce;
         }
         if self.transport.chord_rest {
             let mean = Polarised { s: sum.s / bounces, p: sum.p / bounces };
