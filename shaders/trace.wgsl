@@ -133,27 +133,39 @@ struct Crossing {
 // Twin of `shell_crossing` (Haines et al. 2019, see there): where the ray (unit `dir`) meets
 // bubble `b`'s shell beyond `t_min` (negative: never).
 fn shell_crossing(b: Bubble, origin: vec3<f32>, dir: vec3<f32>, t_min: f32) -> f32 {
+    let r = shell_roots(b, origin, dir);
+    return select(select(-1.0, r.y, r.y > t_min), r.x, r.x > t_min);
+}
+
+// Twin of `shell_roots`: both t at which the ray's line meets the shell, nearer first (both
+// negative where it misses).
+fn shell_roots(b: Bubble, origin: vec3<f32>, dir: vec3<f32>) -> vec2<f32> {
     let oc = origin - b.center;
     let half_b = dot(oc, dir);
     let closest = oc - dir * half_b;
     let disc = b.radius * b.radius - dot(closest, closest);
     if disc < 0.0 {
-        return -1.0;
+        return vec2<f32>(-1.0);
     }
     let far = -half_b - select(sqrt(disc), -sqrt(disc), half_b < 0.0);
     if far == 0.0 {
-        return -1.0;
+        return vec2<f32>(-1.0);
     }
     let near = (dot(oc, oc) - b.radius * b.radius) / far;
-    let t0 = min(near, far);
-    let t1 = max(near, far);
-    return select(select(-1.0, t1, t1 > t_min), t0, t0 > t_min);
+    return vec2<f32>(min(near, far), max(near, far));
 }
 
-// Twin of `Bvh::next_crossing`: the nearest crossing beyond `t_min`, walking the boxes the ray
-// meets before the nearest crossing found so far.
-fn next_crossing(origin: vec3<f32>, dir: vec3<f32>, t_min: f32) -> Crossing {
-    var best = Crossing(3.4e38, 0u, false);
+// Twin of `bvh::Crossings`: the nearest crossing and whether the ray meets a film beyond it.
+struct Crossings {
+    first: Crossing,
+    beyond: bool,
+}
+
+// Twin of `Bvh::next_crossings`: the nearest crossing beyond `t_min` and whether there is one
+// beyond it, walking the boxes the ray meets before the second-nearest crossing found so far.
+fn next_crossings(origin: vec3<f32>, dir: vec3<f32>, t_min: f32) -> Crossings {
+    var first = Crossing(3.4e38, 0u, false);
+    var second = 3.4e38;
     let inv_dir = 1.0 / select(dir, vec3<f32>(1e-20), abs(dir) < vec3<f32>(1e-20));
     var i = 0u;
     while i < params.node_count {
@@ -162,16 +174,22 @@ fn next_crossing(origin: vec3<f32>, dir: vec3<f32>, t_min: f32) -> Crossing {
         let t_hi = (node.hi - origin) * inv_dir;
         let t_near = max(max(min(t_lo.x, t_hi.x), min(t_lo.y, t_hi.y)), min(t_lo.z, t_hi.z));
         let t_far = min(min(max(t_lo.x, t_hi.x), max(t_lo.y, t_hi.y)), max(t_lo.z, t_hi.z));
-        let enters = t_near <= t_far && t_far > t_min && t_near < best.t;
+        let enters = t_near <= t_far && t_far > t_min && t_near < second;
         if enters && node.bubble != NO_BUBBLE {
-            let t = shell_crossing(bubbles[node.bubble], origin, dir, t_min);
-            if t > t_min && t < best.t {
-                best = Crossing(t, node.bubble, true);
+            let roots = shell_roots(bubbles[node.bubble], origin, dir);
+            for (var k = 0u; k < 2u; k++) {
+                let t = roots[k];
+                if t > t_min && t < first.t {
+                    second = first.t;
+                    first = Crossing(t, node.bubble, true);
+                } else if t > t_min && t < second {
+                    second = t;
+                }
             }
         }
         i = select(node.skip, i + 1u, enters);
     }
-    return best;
+    return Crossings(first, second < 3.4e38);
 }
 
 // Twin of `Tracer::env` (and of the level clamp in `EnvMap::sample`): levels are numbered as in
@@ -364,13 +382,16 @@ fn self_offset(b: u32) -> f32 {
     return 1e-4 * bubbles[b].radius;
 }
 
-// Twin of `Tracer::reflected_crossing`.
-fn reflected_crossing(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, from_bubble: u32) -> Crossing {
+// Twin of `Tracer::reflected_crossings`.
+fn reflected_crossings(origin: vec3<f32>, dir: vec3<f32>, t_min: f32, from_bubble: u32) -> Crossings {
     if REFLECTION_TESTS {
-        return next_crossing(origin, dir, t_min);
+        return next_crossings(origin, dir, t_min);
     }
-    let t = shell_crossing(bubbles[from_bubble], origin, dir, t_min);
-    return Crossing(t, from_bubble, t > t_min);
+    let r = shell_roots(bubbles[from_bubble], origin, dir);
+    if r.x > t_min {
+        return Crossings(Crossing(r.x, from_bubble, true), true);
+    }
+    return Crossings(Crossing(r.y, from_bubble, r.y > t_min), false);
 }
 
 // Twin of `trace::ONWARD_RAYS`.
@@ -469,7 +490,8 @@ fn trace_reflected(ray: Ray, onward: ptr<function, Onward>) -> vec3<f32> {
         var next = ray;
         var seen_on = vec3<f32>(0.0);
         for (var i = 0u; i <= MAX_CROSSINGS; i++) {
-            let hit = reflected_crossing(walk_origin, dir, t_min, walk_from);
+            let crossings = reflected_crossings(walk_origin, dir, t_min, walk_from);
+            let hit = crossings.first;
             if !hit.found {
                 break;
             }
@@ -501,6 +523,10 @@ fn trace_reflected(ray: Ray, onward: ptr<function, Onward>) -> vec3<f32> {
             bounces += 1.0;
             bounced = true;
             next = reflection(s, hit.bubble, spread, split.reflected);
+            if !crossings.beyond {
+                // The passed light meets no film beyond the bounce: the walk ends here.
+                break;
+            }
             walk_origin = s.point;
             walk_from = hit.bubble;
             t_min = self_offset(hit.bubble);
@@ -606,7 +632,7 @@ fn trace_primary(dir: vec3<f32>) -> Primary {
     var onward: Onward;
     var t_min = 0.0;
     for (var i = 0u; i < MAX_CROSSINGS; i++) {
-        let hit = next_crossing(origin, dir, t_min);
+        let hit = next_crossings(origin, dir, t_min).first;
         if !hit.found {
             break;
         }

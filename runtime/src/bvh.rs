@@ -5,7 +5,7 @@
 //! Nodes are stored depth first, each with the index of the node after its subtree (`skip`), so
 //! the walk needs no stack: enter a box the ray meets, else skip it.
 
-use crate::crossing::{shell_crossing, Crossing};
+use crate::crossing::{shell_roots, Crossing};
 use crate::layout::{BubbleData, BvhNode, NO_BUBBLE};
 use bytemuck::Zeroable;
 use glam::Vec3;
@@ -49,7 +49,14 @@ impl Bvh {
         dir: Vec3,
         t_min: f32,
     ) -> Option<Crossing> {
-        let mut best: Option<Crossing> = None;
+        self.next_crossings(bubbles, origin, dir, t_min).first
+    }
+
+    /// The nearest film crossing beyond `t_min`, and whether the ray meets a film beyond that:
+    /// the walk takes the boxes the ray meets before the second-nearest crossing found so far.
+    /// Twin of `next_crossings`.
+    pub fn next_crossings(&self, bubbles: &[BubbleData], origin: Vec3, dir: Vec3, t_min: f32) -> Crossings {
+        let (mut first, mut second) = (None::<Crossing>, 3.4e38f32);
         let inv_dir = Vec3::ONE / Vec3::select(dir.abs().cmplt(Vec3::splat(1e-20)), Vec3::splat(1e-20), dir);
         let mut i = 0;
         while i < self.nodes.len() {
@@ -58,18 +65,31 @@ impl Bvh {
             let t_hi = (Vec3::from_array(node.hi) - origin) * inv_dir;
             let t_near = t_lo.min(t_hi).max_element();
             let t_far = t_lo.max(t_hi).min_element();
-            let best_t = best.map_or(3.4e38, |c| c.t);
-            let enters = t_near <= t_far && t_far > t_min && t_near < best_t;
+            let enters = t_near <= t_far && t_far > t_min && t_near < second;
             if enters && node.bubble != NO_BUBBLE {
-                let t = shell_crossing(&bubbles[node.bubble as usize], origin, dir, t_min);
-                if t > t_min && t < best_t {
-                    best = Some(Crossing { t, bubble: node.bubble });
+                if let Some((t0, t1)) = shell_roots(&bubbles[node.bubble as usize], origin, dir) {
+                    for t in [t0, t1] {
+                        let first_t = first.map_or(3.4e38, |c| c.t);
+                        if t > t_min && t < first_t {
+                            second = first_t;
+                            first = Some(Crossing { t, bubble: node.bubble });
+                        } else if t > t_min && t < second {
+                            second = t;
+                        }
+                    }
                 }
             }
             i = if enters { i + 1 } else { node.skip as usize };
         }
-        best
+        Crossings { first, beyond: second < 3.4e38 }
     }
+}
+
+/// The nearest crossing of a ray, and whether it meets a film beyond it (`Bvh::next_crossings`).
+#[derive(Clone, Copy, Debug)]
+pub struct Crossings {
+    pub first: Option<Crossing>,
+    pub beyond: bool,
 }
 
 /// Appends the subtree over `order` in depth-first order; returns its box.
@@ -107,6 +127,7 @@ fn split(bubbles: &[BubbleData], order: &mut [u32], nodes: &mut Vec<BvhNode>) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::crossing::shell_crossing;
 
     fn bubble(center: [f32; 3], radius: f32) -> BubbleData {
         BubbleData { center, radius, ..Zeroable::zeroed() }
@@ -132,11 +153,11 @@ mod tests {
     }
 
     #[test]
-    fn the_walk_finds_the_same_nearest_crossing_as_testing_every_bubble() {
+    fn the_walk_finds_the_same_nearest_crossing_and_films_beyond_as_testing_every_bubble() {
         let bubbles = cloud(300);
         let trees = [Bvh::build(&bubbles), Bvh::flat(&bubbles)];
         assert_eq!(trees[0].nodes.len(), 2 * bubbles.len() - 1);
-        let mut hits = 0;
+        let (mut hits, mut beyond_some) = (0, 0);
         for k in 0..4000 {
             let g = |s: f32| ((k as f32 * s).fract() - 0.5) * 2.0;
             let origin = Vec3::new(g(0.754_877), g(0.569_840), g(0.311_2)) * 15.0;
@@ -147,12 +168,26 @@ mod tests {
             let t_min = if k % 3 == 0 { 0.5 } else { 0.0 };
             let want = linear(&bubbles, origin, dir, t_min);
             hits += want.is_some() as u32;
+            // A film beyond the nearest: the ray meets shells at two or more t past t_min.
+            let beyond = bubbles
+                .iter()
+                .filter_map(|b| shell_roots(b, origin, dir))
+                .flat_map(|(t0, t1)| [t0, t1])
+                .filter(|&t| t > t_min)
+                .count()
+                >= 2;
+            beyond_some += beyond as u32;
             for tree in &trees {
-                let got = tree.next_crossing(&bubbles, origin, dir, t_min);
-                assert_eq!(got.map(|c| (c.bubble, c.t)), want.map(|c| (c.bubble, c.t)), "ray {k}");
+                let got = tree.next_crossings(&bubbles, origin, dir, t_min);
+                assert_eq!(got.first.map(|c| (c.bubble, c.t)), want.map(|c| (c.bubble, c.t)), "ray {k}");
+                assert_eq!(got.beyond, beyond, "ray {k}");
             }
         }
         assert!(hits > 2000, "the rays must meet bubbles often enough to test something: {hits}");
+        assert!(
+            beyond_some > 1000 && beyond_some < hits,
+            "rays with and without films beyond the first: {beyond_some} of {hits}"
+        );
     }
 
     #[test]

@@ -18,25 +18,28 @@ pub struct Crossing {
 /// discriminant of a small, distant bubble to cancellation, so its silhouette would depend on
 /// rounding.
 pub fn shell_crossing(b: &BubbleData, origin: Vec3, dir: Vec3, t_min: f32) -> f32 {
+    match shell_roots(b, origin, dir) {
+        Some((t0, _)) if t0 > t_min => t0,
+        Some((_, t1)) if t1 > t_min => t1,
+        _ => -1.0,
+    }
+}
+
+/// Both t at which the line of the ray meets the shell, nearer first (None: it misses); the
+/// roots `shell_crossing` chooses from. Twin of `shell_roots`.
+pub fn shell_roots(b: &BubbleData, origin: Vec3, dir: Vec3) -> Option<(f32, f32)> {
     let oc = origin - Vec3::from_array(b.center);
     let half_b = oc.dot(dir);
     let closest = oc - dir * half_b;
     let disc = b.radius * b.radius - closest.dot(closest);
     if disc < 0.0 {
-        return -1.0;
+        return None;
     }
     let root = disc.sqrt();
     let far = -half_b - if half_b < 0.0 { -root } else { root };
     if far == 0.0 {
-        return -1.0;
+        return None;
     }
     let near = (oc.dot(oc) - b.radius * b.radius) / far;
-    let (t0, t1) = (near.min(far), near.max(far));
-    if t0 > t_min {
-        t0
-    } else if t1 > t_min {
-        t1
-    } else {
-        -1.0
-    }
+    Some((near.min(far), near.max(far)))
 }

@@ -3,8 +3,9 @@
 //! reflects R times the radiance from the mirror direction and passes (1 - R) straight on.
 
 use crate::bvh::Bvh;
+use crate::bvh::Crossings;
 use crate::camera::{sample_offset, View};
-use crate::crossing::{shell_crossing, Crossing};
+use crate::crossing::{shell_crossing, shell_roots, Crossing};
 use crate::env::EnvMap;
 use crate::film::FilmShading;
 use crate::frame::Aov;
@@ -265,13 +266,21 @@ impl Tracer<'_> {
         self.bvh.next_crossing(self.bubbles, origin, dir, t_min)
     }
 
-    /// Twin of `reflected_crossing`.
-    fn reflected_crossing(&self, origin: Vec3, dir: Vec3, t_min: f32, from_bubble: u32) -> Option<Crossing> {
+    /// The nearest crossing of a reflected ray, and whether it meets a film beyond that (only its
+    /// own bubble's shell where no other can be met); twin of `reflected_crossings`.
+    fn reflected_crossings(&self, origin: Vec3, dir: Vec3, t_min: f32, from_bubble: u32) -> Crossings {
         if self.reflection_tests {
-            return self.next_crossing(origin, dir, t_min);
+            return self.bvh.next_crossings(self.bubbles, origin, dir, t_min);
         }
-        let t = shell_crossing(&self.bubbles[from_bubble as usize], origin, dir, t_min);
-        (t > t_min).then_some(Crossing { t, bubble: from_bubble })
+        match shell_roots(&self.bubbles[from_bubble as usize], origin, dir) {
+            Some((t0, _)) if t0 > t_min => {
+                Crossings { first: Some(Crossing { t: t0, bubble: from_bubble }), beyond: true }
+            }
+            Some((_, t1)) if t1 > t_min => {
+                Crossings { first: Some(Crossing { t: t1, bubble: from_bubble }), beyond: false }
+            }
+            _ => Crossings { first: None, beyond: false },
+        }
     }
 
     /// What the camera sees, with weight `w`, along a reflected ray (Eq. M4): at the first film
@@ -300,7 +309,8 @@ impl Tracer<'_> {
             let mut t_min = self_offset(&self.bubbles[from_bubble as usize]);
             let (mut passed, mut next, mut seen_on) = (w, None, Vec3::ZERO);
             for _ in 0..=MAX_CROSSINGS {
-                let Some(hit) = self.reflected_crossing(walk_origin, dir, t_min, walk_from) else { break };
+                let crossings = self.reflected_crossings(walk_origin, dir, t_min, walk_from);
+                let Some(hit) = crossings.first else { break };
                 let s = self.shade(walk_origin, dir, hit, spread * hit.t);
                 let (reflected, transmitted) = s.split(passed, self.band_colours.as_ref());
                 passed = transmitted;
@@ -330,6 +340,10 @@ impl Tracer<'_> {
                     }
                 }
                 next = Some(s.reflection(hit.bubble, spread, reflected));
+                if !crossings.beyond {
+                    // The passed light meets no film beyond the bounce: the walk ends here.
+                    break;
+                }
                 (walk_origin, walk_from) = (s.point, hit.bubble);
                 t_min = self_offset(&self.bubbles[hit.bubble as usize]);
             }
