@@ -1,6 +1,6 @@
 //! A bounding volume hierarchy over the bubbles, so that a ray tests the few bubbles near it
 //! rather than all of them: with thousands of bubbles, a frame's cost follows the pixels they
-//! cover, not bubbles times pixels. Twin of `next_crossing` in `shaders/trace.wgsl`.
+//! cover, not bubbles times pixels. Twin of `next_crossings` in `shaders/trace.wgsl`.
 //!
 //! Nodes are stored depth first, each with the index of the node after its subtree (`skip`), so
 //! the walk needs no stack: enter a box the ray meets, else skip it.

@@ -2,8 +2,7 @@
 //! function for function, in f32. A bubble is a thin spherical shell: at every film crossing it
 //! reflects R times the radiance from the mirror direction and passes (1 - R) straight on.
 
-use crate::bvh::Bvh;
-use crate::bvh::Crossings;
+use crate::bvh::{Bvh, Crossings};
 use crate::camera::{sample_offset, View};
 use crate::crossing::{shell_crossing, shell_roots, Crossing};
 use crate::env::EnvMap;
@@ -261,7 +260,7 @@ impl Tracer<'_> {
         }
     }
 
-    /// Twin of `next_crossing`.
+    /// Twin of the camera's `next_crossings(..).first`.
     fn next_crossing(&self, origin: Vec3, dir: Vec3, t_min: f32) -> Option<Crossing> {
         self.bvh.next_crossing(self.bubbles, origin, dir, t_min)
     }
