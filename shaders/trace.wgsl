@@ -632,7 +632,8 @@ fn trace_primary(dir: vec3<f32>) -> Primary {
     var onward: Onward;
     var t_min = 0.0;
     for (var i = 0u; i < MAX_CROSSINGS; i++) {
-        let hit = next_crossings(origin, dir, t_min).first;
+        let crossings = next_crossings(origin, dir, t_min);
+        let hit = crossings.first;
         if !hit.found {
             break;
         }
@@ -655,6 +656,10 @@ fn trace_primary(dir: vec3<f32>) -> Primary {
         }
         w = split.transmitted;
         t_min = hit.t;
+        if !crossings.beyond {
+            // No film beyond this one: the walk that would look for one is spared.
+            break;
+        }
     }
     radiance += weight_of(w, env_lookup(dir, spread));
     return Primary(radiance, first.thickness_nm, first.reflectance);

@@ -260,11 +260,6 @@ impl Tracer<'_> {
         }
     }
 
-    /// Twin of the camera's `next_crossings(..).first`.
-    fn next_crossing(&self, origin: Vec3, dir: Vec3, t_min: f32) -> Option<Crossing> {
-        self.bvh.next_crossing(self.bubbles, origin, dir, t_min)
-    }
-
     /// The nearest crossing of a reflected ray, and whether it meets a film beyond that (only its
     /// own bubble's shell where no other can be met); twin of `reflected_crossings`.
     fn reflected_crossings(&self, origin: Vec3, dir: Vec3, t_min: f32, from_bubble: u32) -> Crossings {
@@ -419,7 +414,8 @@ impl Tracer<'_> {
         let mut onward = Onward::default();
         let mut t_min = 0.0;
         for _ in 0..MAX_CROSSINGS {
-            let Some(hit) = self.next_crossing(origin, dir, t_min) else { break };
+            let crossings = self.bvh.next_crossings(self.bubbles, origin, dir, t_min);
+            let Some(hit) = crossings.first else { break };
             let s = self.shade(origin, dir, hit, spread * hit.t);
             first.get_or_insert((s.thickness_nm, 0.5 * (s.reflectance.s + s.reflectance.p)));
             let (reflected, transmitted) = s.split(w, self.band_colours.as_ref());
@@ -430,6 +426,10 @@ impl Tracer<'_> {
             }
             w = transmitted;
             t_min = hit.t;
+            if !crossings.beyond {
+                // No film beyond this one: the walk that would look for one is spared.
+                break;
+            }
         }
         radiance += self.seen(w, self.env(dir, spread));
         let (d_nm, reflectance) = first.unwrap_or((0.0, Vec3::ZERO));
