@@ -79,8 +79,9 @@ fn band_texel(texel: vec2<u32>, film: u32) -> BandMeans {
     return BandMeans(s, p);
 }
 
-// Twin of `BandTables::sample`: the nearest texel of the band tables' own grid.
+// Twin of `BandTables::sample`: the nearest texel of the band tables' own grid, whose thickness
+// axis ends sooner than the LUT's (`bands::BAND_THICKNESS_NM`).
 fn band_sample(film: u32, d_nm: f32, cos_theta: f32) -> BandMeans {
-    let c = lut_corner(params.lut_band_size, d_nm, cos_theta);
+    let c = lut_corner(params.lut_band_size, params.band_thickness_nm, d_nm, cos_theta);
     return band_texel(c.texel + select(vec2<u32>(0u), vec2<u32>(1u), c.weight > vec2<f32>(0.5)), film);
 }

@@ -94,22 +94,23 @@ fn lut_sample(film: u32, eta_film: f32, d_nm: f32, cos_theta: f32) -> FilmReflec
     if LUT_THIN_FILM && eta_film > 1.0 && eta_film * d_nm < LUT_THIN_FILM_OPTICAL_NM {
         return lut_thin_film(eta_film, d_nm, cos_theta);
     }
-    let c = lut_corner(params.lut_size, d_nm, cos_theta);
+    let c = lut_corner(params.lut_size, params.lut_thickness_nm, d_nm, cos_theta);
     let bottom = lut_lerp(lut_texel(c.texel, film), lut_texel(c.texel + vec2<u32>(1u, 0u), film), c.weight.x);
     let top = lut_lerp(lut_texel(c.texel + vec2<u32>(0u, 1u), film), lut_texel(c.texel + 1u, film), c.weight.x);
     return lut_lerp(bottom, top, c.weight.y);
 }
 
 // The lower corner of the four texels around (d, cos theta) in a table of `size` samples on the
-// LUT's axes, and the bilinear weights: what `lut_sample` and `band_sample` read.
+// LUT's axes, over `thickness_nm` and the LUT's angles, and the bilinear weights: what
+// `lut_sample` and `band_sample` read.
 struct LutCorner {
     texel: vec2<u32>,
     weight: vec2<f32>,
 }
 
 // Twin of `lut::corner`.
-fn lut_corner(size: vec2<u32>, d_nm: f32, cos_theta: f32) -> LutCorner {
-    let u = lut_axis_u(d_nm, params.lut_axes.x, params.lut_thickness_nm);
+fn lut_corner(size: vec2<u32>, thickness_nm: vec2<f32>, d_nm: f32, cos_theta: f32) -> LutCorner {
+    let u = lut_axis_u(d_nm, params.lut_axes.x, thickness_nm);
     let v = lut_axis_u(cos_theta, params.lut_axes.y, params.lut_cos);
     let tx = lut_texel_and_weight(u, size.x);
     let ty = lut_texel_and_weight(v, size.y);

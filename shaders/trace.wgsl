@@ -67,6 +67,8 @@ struct Params {
     env_first_level: f32,
     pad0: u32,
     lut_band_size: vec2<u32>,
+    band_thickness_nm: vec2<f32>,
+    pad1: vec2<u32>,
     // m_b of runtime/MODEL.md Eq. M8, one column a band.
     band_colours: mat4x3<f32>,
 }

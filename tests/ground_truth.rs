@@ -539,6 +539,44 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
     }
 }
 
+/// Outside the aims: the first scene's uniform film made thicker. Under the two-tone sky the LUT
+/// path is further from the truth over films of 0.7 to 4 um than over the 400 nm the aims are set
+/// on (measured interior / rim p99: 2.95 / 6.36 at 700 nm, 2.80 / 8.02 at 1 um, 2.33 / 4.57 at
+/// 2 um, 2.31 / 4.58 at 4 um, against 1.01 / 1.77), and the exact film at each crossing
+/// (`--film spectral` on the same transport) is as far: it is the transport's product of film
+/// colours (runtime/MODEL.md §11), not the table. The bands do not take it away (interior p99 3.21
+/// at 700 nm, 3.31 at 1 um; rim 5.37 and 8.31); past their tables' end, 2 um, a film takes none.
+#[test]
+fn thicker_films_under_the_two_tone_sky() {
+    let base = image_scenes().into_iter().next().expect("the two-tone scene");
+    for d_nm in [700.0, 1000.0, 2000.0, 4000.0] {
+        let mut scene = base.clone();
+        for b in &mut scene.scene.bubbles {
+            (b.thickness_min_nm, b.thickness_max_nm) = (d_nm, d_nm);
+        }
+        let truth = image_settings(FilmMethod::Spectral(None), Transport::DEFAULT);
+        let (truth, classes) = render(&scene, &truth, Path::Truth);
+        let [lut, bands, exact] = [
+            ("lut", FilmMethod::Lut, Transport::DEFAULT),
+            ("lut, spectral bands", FilmMethod::Lut, Transport { bands: true, ..Transport::DEFAULT }),
+            ("exact film, the same transport", FilmMethod::Spectral(None), Transport::DEFAULT),
+        ]
+        .map(|(what, film, transport)| {
+            let (frame, _) = render(&scene, &image_settings(film, transport), Path::RealTimeCpu);
+            let e = image_error(&frame, &truth, &classes, 1.0, Primaries::Rec709);
+            eprintln!("{}", row(&format!("one bubble, {d_nm} nm, two-tone sky | {what}"), &e));
+            e
+        });
+        for (l, x) in [(lut.interior.p99, exact.interior.p99), (lut.rim.p99, exact.rim.p99)] {
+            assert!((l - x).abs() <= 0.05, "{d_nm} nm: {lut:?} against the exact film's {exact:?}");
+        }
+        assert!(lut.interior.p99 > 2.0, "{d_nm} nm: {lut:?}: the aims reached, say so");
+        if d_nm > thinfilm_bake::bands::BAND_THICKNESS_NM as f32 {
+            assert_eq!(bands, lut, "{d_nm} nm: past the band tables' end, no correction");
+        }
+    }
+}
+
 /// Onward reflections (runtime/MODEL.md Eq. M6), which the default follows: over the overlapping
 /// bubbles the reflections of the films that the light passed at a bounce crosses on its way on
 /// are followed instead of read from the environment, on both twins. In one bubble a ray that

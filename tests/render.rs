@@ -9,6 +9,7 @@ use thinfilm_render::film::FilmMethod;
 use thinfilm_render::frame::{Aov, Frame};
 use thinfilm_render::prepare::{Settings, Skips};
 use thinfilm_render::scene::{Bubble, Camera, Scene};
+use thinfilm_render::trace::Transport;
 use thinfilm_tests::{render_gpu, render_on_cpu, settings};
 
 fn bubble(center: Vec3, radius: f32) -> Bubble {
@@ -71,6 +72,17 @@ fn in_the_sky(scene: Scene) -> Scene {
 fn gpu_and_cpu_agree_from_the_lut() {
     let s = settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty);
     assert_gpu_matches_cpu(&in_the_sky(Scene::builtin()), &s, 1.5, "LUT");
+}
+
+/// The band tables end at `bands::BAND_THICKNESS_NM` and hand thicker films flat bands, on both
+/// paths: the largest bubble's film reaches past that end.
+#[test]
+fn gpu_and_cpu_agree_with_the_spectral_bands_past_their_tables_end() {
+    let mut scene = in_the_sky(Scene::builtin());
+    scene.bubbles[0].thickness_max_nm = 2.5 * thinfilm_bake::bands::BAND_THICKNESS_NM as f32;
+    let transport = Transport { bands: true, ..Transport::DEFAULT };
+    let s = Settings { transport, ..settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty) };
+    assert_gpu_matches_cpu(&scene, &s, 1.5, "LUT, spectral bands");
 }
 
 /// The renderer's half LUTs take one texel a film on the GPU, float ones two (`gpu::lut_words`):

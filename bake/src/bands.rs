@@ -11,6 +11,7 @@
 use crate::airy::Polarised;
 use crate::bake::{bake_spectrum, spectrum_for};
 use crate::lut::{nearest, LutSpec, Precision};
+use crate::sizing;
 use crate::spectral::{SpectralSample, Spectrum};
 use glam::DVec3;
 
@@ -28,6 +29,15 @@ pub const BAND_EDGES_NM: [f64; SPECTRAL_BANDS - 1] = [438.5, 516.5, 595.5];
 
 /// Each band table holds up to this many of the bands, as a LUT holds R, G and B.
 pub const BANDS_PER_TABLE: usize = 3;
+
+/// Band tables stop at this thickness and their last column holds the incoherent sum, flat over
+/// the bands, which every thicker film takes: a flat band vector makes no correction (Eq. M9).
+/// Against the ground truth (uniform films of 2, 3, 4, 6 and 8 um, one bubble under the two-tone
+/// sky and under the coloured lobes, 1280x720 at every 20th pixel) the bands moved no p99 by more
+/// than 0.04 in the interior and 0.19 at the rim, either way (runtime/MODEL.md §11); their sharp
+/// edges keep thicker films' band means from settling, so tables to tens of micrometres cost
+/// seconds (3.3 s for runtime/scenes/thick.toml).
+pub const BAND_THICKNESS_NM: f64 = 2000.0;
 
 /// A band table has 1/BAND_TABLE_DIVISOR of its LUT's samples along each axis (at least 2): the
 /// correction it feeds vanishes for a single film (Eq. M9), and the LUT's own grid moved the image
@@ -93,14 +103,20 @@ pub struct BandTables {
 }
 
 impl BandTables {
-    /// The grid of the band tables of a LUT of `spec`.
+    /// The grid of the band tables of a LUT of `spec`: its films up to BAND_THICKNESS_NM at the
+    /// LUT's density along its axes, then the incoherent sum, which a LUT of thicker films only
+    /// has its band tables hold.
     pub fn spec_for(spec: &LutSpec) -> LutSpec {
         let coarser = |n: usize| n.div_ceil(BAND_TABLE_DIVISOR).max(2);
+        let (thinnest, thickest) = spec.thickness_nm;
+        let end = thickest.min(BAND_THICKNESS_NM);
+        let ranged = sizing::for_range(spec, (thinnest.min(end), end));
         LutSpec {
-            width: coarser(spec.width),
+            width: coarser(ranged.width),
             height: coarser(spec.height),
             precision: Precision::Half,
-            ..*spec
+            incoherent_tail: spec.incoherent_tail || end < thickest,
+            ..ranged
         }
     }
 
@@ -118,7 +134,7 @@ impl BandTables {
     }
 
     /// The band means at (d, cos theta): those of the nearest texel (with no thin-film limit:
-    /// that is a colour). They only correct a product of films (Eq. M9), and against bilinear
+    /// that is a colour), flat past the tables' end. They only correct a product of films (Eq. M9), and against bilinear
     /// lookups the image scenes' p99 moved by at most 0.035 either way, for one texel load a
     /// crossing instead of four (runtime/MODEL.md §11). Twin of `band_sample`.
     pub fn sample(&self, d_nm: f32, cos_theta: f32) -> BandMeans {
@@ -150,6 +166,54 @@ mod tests {
             let total: DVec3 = band_spectrum(&spectrum, t).samples.iter().map(|s| s.rgb_weight).sum();
             assert!((total - *want).abs().max_element() < 1e-12, "table {t}: {total}");
         }
+    }
+
+    #[test]
+    fn thick_films_take_flat_bands_past_the_tables_end() {
+        // The table of runtime/scenes/thick.toml: films to 48.7 um, then the incoherent sum.
+        let spec = LutSpec {
+            width: 4947,
+            thickness_nm: (20.0, 48_696.75),
+            incoherent_tail: true,
+            ..LutSpec::soap_default()
+        };
+        let band_spec = BandTables::spec_for(&spec);
+        assert_eq!(band_spec.thickness_nm, (20.0, BAND_THICKNESS_NM));
+        assert!(band_spec.incoherent_tail);
+        // The LUT's density along its warped axis, BAND_TABLE_DIVISOR times coarser.
+        let lut_density = (spec.width - 1) as f64 / (spec.thickness_nm.1.sqrt() - 20f64.sqrt());
+        let band_density = (band_spec.width - 1) as f64 / (BAND_THICKNESS_NM.sqrt() - 20f64.sqrt());
+        assert!((band_density * BAND_TABLE_DIVISOR as f64 / lut_density - 1.0).abs() < 0.02);
+        let bands = BandTables::bake(&spec);
+        for row in [1, 20, 45, band_spec.height - 1] {
+            let cos = band_spec.cos_at(row);
+            let r = crate::coherence::incoherent(&spec.stack, cos);
+            for d_nm in [2500.0f32, 10_000.0, 1.0e6] {
+                let got = bands.sample(d_nm, cos as f32);
+                for (g, w) in [(got.s, r.s), (got.p, r.p)] {
+                    assert!(
+                        g.iter().all(|&g| (g as f64 - w).abs() <= 1e-3 * w),
+                        "d {d_nm} cos {cos}: {g:?} {w}"
+                    );
+                }
+            }
+        }
+        // Thinner films keep their band means; a LUT of thicker films only has flat bands for all.
+        assert_eq!(BandTables::spec_for(&LutSpec::soap_default()).thickness_nm, (0.0, 2000.0));
+        let thicker = LutSpec { width: 64, height: 16, thickness_nm: (5000.0, 8000.0), ..spec };
+        let band_spec = BandTables::spec_for(&thicker);
+        assert_eq!(
+            (band_spec.thickness_nm, band_spec.width),
+            ((BAND_THICKNESS_NM, BAND_THICKNESS_NM + 1.0), 2)
+        );
+        assert!(band_spec.incoherent_tail);
+        let bands = BandTables::bake(&thicker);
+        let cos = band_spec.cos_at(1);
+        let (got, r) = (bands.sample(5000.0, cos as f32), crate::coherence::incoherent(&spec.stack, cos));
+        for (g, w) in [(got.s, r.s), (got.p, r.p)] {
+            assert!(g.iter().all(|&g| (g as f64 - w).abs() <= 1e-3 * w), "cos {cos}: {g:?} {w}");
+        }
+        assert!((r.s - r.p).abs() > 0.01, "s and p told apart");
     }
 
     #[test]

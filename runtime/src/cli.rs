@@ -138,9 +138,9 @@ struct Args {
     /// Real-time path, with the LUT: correct the products of film colours along each ray (the
     /// colour of light that has crossed several films is not the product of their colours) by
     /// the films' mean reflectances over four bands of the spectrum, baked at start-up into
-    /// tables beside the LUT (about 0.1 s for the built-in one, seconds for films tens of
-    /// micrometres thick); closer to the ground truth, about 9% slower a frame on the built-in
-    /// scene (runtime/MODEL.md Eq. M7-M9)
+    /// tables beside the LUT for films up to 2 um (about 0.1 s; thicker films take no
+    /// correction); closer to the ground truth over films of a few hundred nm, about 9% slower a
+    /// frame on the built-in scene (runtime/MODEL.md Eq. M7-M9)
     #[arg(long)]
     spectral_bands: bool,
     /// Benchmark: render the frames (--frames, default 100) without writing images, then print

@@ -61,6 +61,10 @@ pub struct Params {
     pub _pad: u32,
     /// The band tables' samples (`Prepared::band_table_size`).
     pub lut_band_size: [u32; 2],
+    /// Their thickness range (`bands::BandTables::spec_for`).
+    pub band_thickness_nm: [f32; 2],
+    /// Aligns `band_colours` as WGSL does.
+    pub _pad_bands: [u32; 2],
     /// m_b of runtime/MODEL.md Eq. M8, one column (padded to 16 bytes) a band.
     pub band_colours: [[f32; 4]; SPECTRAL_BANDS],
 }
@@ -139,7 +143,9 @@ mod tests {
             height, samples, aov, node_count, env_max_level, env_scale, env_texel_angle, env_rotation,
             tiles_x, spectral_count, lut_size, lut_axes, lut_thickness_nm, lut_cos, env_first_level);
         rust.push(("pad0".to_string(), offset_of!(Params, _pad) as u32));
-        rust.extend(offsets!(Params: lut_band_size, band_colours));
+        rust.extend(offsets!(Params: lut_band_size, band_thickness_nm));
+        rust.push(("pad1".to_string(), offset_of!(Params, _pad_bands) as u32));
+        rust.extend(offsets!(Params: band_colours));
         assert_eq!(members, rust);
     }
 

@@ -211,6 +211,7 @@ impl Prepared {
         let v = &self.view;
         let spec = &self.luts[0].spec;
         let (band_width, band_height) = self.band_table_size();
+        let band_thickness_nm = self.bands.first().map_or((0.0, 1.0), |b| b.spec.thickness_nm);
         let colours = self.band_colours().unwrap_or([glam::Vec3::ZERO; SPECTRAL_BANDS]);
         Params {
             origin: v.origin.to_array(),
@@ -239,6 +240,8 @@ impl Prepared {
             env_first_level: self.env.first_level as f32,
             _pad: 0,
             lut_band_size: [band_width as u32, band_height as u32],
+            band_thickness_nm: [band_thickness_nm.0 as f32, band_thickness_nm.1 as f32],
+            _pad_bands: [0; 2],
             band_colours: colours.map(|m| m.extend(0.0).to_array()),
         }
     }
