@@ -2,7 +2,7 @@
 // §11, Eq. M7-M9). Twin of `polarisation::Bands` and `bands::BandTables::sample`.
 
 // Twin of `Transport::bands`: whether the bands are carried (with the LUT only).
-override SPECTRAL_BANDS: bool = false;
+override SPECTRAL_BANDS: bool = true;
 
 // A film's means over the four bands of `bands::SPECTRAL_BANDS`, for s and for p light.
 struct BandMeans {

@@ -233,18 +233,16 @@ fn the_truth_at_81_bins_is_within_0_1_of_the_1_nm_truth() {
     }
 }
 
-/// Bounds on the real-time LUT path against the ground truth, per scene (in `image_scenes`'
-/// order): interior p99, rim p99 and |luminance bias|. The aims (interior 1.0, rim 2.0, bias
-/// 0.5%) where they are met; where not, the measured value with a margin for the twins' rounding
-/// (they differ by p99 <= 0.07), so that a change that makes it worse fails: the two-tone sky's
-/// interior (measured 1.014). The film is the exact film's to 0.04 there, s and p are apart, and
-/// more bounces leave it within 0.05 (the rest of each chord series, Eq. M5, follows the rim's
-/// bounces: without it the two-tone rim was at 2.474, `where_the_lut_path_error_comes_from`).
-/// The overlapping bubbles' interior is at 0.942 on both twins with the onward reflections
-/// (Eq. M6) that the default follows, 2.119 without
-/// (`onward_reflections_bring_overlapping_bubbles_closer_to_the_truth`).
-const LUT_PATH_ERROR: [(f64, f64, f64); 5] =
-    [(1.05, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005), (1.0, 2.0, 0.005)];
+/// Bounds on the real-time LUT path (the default transport) against the ground truth, per scene
+/// (in `image_scenes`' order): interior p99, rim p99 and |luminance bias|, the aims (interior
+/// 1.0, rim 2.0, bias 0.5%). Measured on both twins: interior p99 0.859, 0.142, 0.728, 0.362,
+/// 0.687 and rim 1.217, 0.249, 0.630, 0.457, 0.858. The spectral bands (Eq. M9) take the two-tone
+/// sky's interior within its aim (1.014 with RGB products alone, where the film is the exact
+/// film's to 0.04, `where_the_lut_path_error_comes_from`, and more bounces leave it within 0.05);
+/// the rest of each chord series (Eq. M5) follows the rim's bounces (without it the two-tone rim
+/// was at 2.474); the onward reflections (Eq. M6) take the overlapping bubbles' interior from
+/// 2.119 to 0.942 before the bands (`onward_reflections_bring_overlapping_bubbles_closer_to_the_truth`).
+const LUT_PATH_ERROR: [(f64, f64, f64); 5] = [(1.0, 2.0, 0.005); 5];
 
 #[test]
 fn the_lut_path_against_the_truth() {
@@ -309,7 +307,7 @@ fn where_the_lut_path_error_comes_from() {
                 Transport { reflected_bounces: 1, ..Transport::DEFAULT },
             ),
             ("default transport, exact film", FilmMethod::Spectral(None), Transport::DEFAULT),
-            ("default transport, LUT", FilmMethod::Lut, Transport::DEFAULT),
+            ("default transport without the bands, LUT", FilmMethod::Lut, Transport::RGB_PRODUCTS),
         ] {
             let (frame, _) = render(scene, &image_settings(film, transport), Path::RealTimeCpu);
             let e = image_error(&frame, truth, classes, 1.0, Primaries::Rec709);
@@ -504,8 +502,9 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
     // by 0.014 (2.532 against 2.518). One bounce and the rest: rim 10.0 and 3.3. The bounces read
     // the film at their own crossings, so 6 do better than 2 under the lobes (interior 0.36, rim
     // 1.68) and the same under the two-tone sky (2.53, 5.06).
+    // Without the bands (which the next test measures), so that the rest is what changes.
     for (scene, truth, classes) in varying_films() {
-        let default = Transport::DEFAULT;
+        let default = Transport::RGB_PRODUCTS;
         let six = Transport { reflected_bounces: 6, ..default };
         let [rest, whole, rest_6, whole_6, one_bounce] = [
             ("default", default),
@@ -540,12 +539,13 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
 }
 
 /// Outside the aims: the first scene's uniform film made thicker. Under the two-tone sky the LUT
-/// path is further from the truth over films of 0.7 to 4 um than over the 400 nm the aims are set
-/// on (measured interior / rim p99: 2.95 / 6.36 at 700 nm, 2.80 / 8.02 at 1 um, 2.33 / 4.57 at
-/// 2 um, 2.31 / 4.58 at 4 um, against 1.01 / 1.77), and the exact film at each crossing
-/// (`--film spectral` on the same transport) is as far: it is the transport's product of film
-/// colours (runtime/MODEL.md §11), not the table. The bands do not take it away (interior p99 3.21
-/// at 700 nm, 3.31 at 1 um; rim 5.37 and 8.31); past their tables' end, 2 um, a film takes none.
+/// path without the bands is further from the truth over films of 0.7 to 4 um than over the 400
+/// nm the aims are set on (measured interior / rim p99: 2.95 / 6.36 at 700 nm, 2.80 / 8.02 at
+/// 1 um, 2.33 / 4.57 at 2 um, 2.31 / 4.58 at 4 um, against 1.01 / 1.77), and the exact film at
+/// each crossing (`--film spectral` on the same transport) is as far: it is the transport's
+/// product of film colours (runtime/MODEL.md §11), not the table. The default's bands do not take
+/// it away: interior p99 3.21 at 700 nm and 3.31 at 1 um (rim 5.37 and 8.31), 2.36 at 2 um; past
+/// their tables' end, 2 um, a film takes none.
 #[test]
 fn thicker_films_under_the_two_tone_sky() {
     let base = image_scenes().into_iter().next().expect("the two-tone scene");
@@ -557,9 +557,9 @@ fn thicker_films_under_the_two_tone_sky() {
         let truth = image_settings(FilmMethod::Spectral(None), Transport::DEFAULT);
         let (truth, classes) = render(&scene, &truth, Path::Truth);
         let [lut, bands, exact] = [
-            ("lut", FilmMethod::Lut, Transport::DEFAULT),
-            ("lut, spectral bands", FilmMethod::Lut, Transport { bands: true, ..Transport::DEFAULT }),
-            ("exact film, the same transport", FilmMethod::Spectral(None), Transport::DEFAULT),
+            ("lut, no spectral bands", FilmMethod::Lut, Transport::RGB_PRODUCTS),
+            ("lut, default (spectral bands)", FilmMethod::Lut, Transport::DEFAULT),
+            ("exact film, the same transport", FilmMethod::Spectral(None), Transport::RGB_PRODUCTS),
         ]
         .map(|(what, film, transport)| {
             let (frame, _) = render(&scene, &image_settings(film, transport), Path::RealTimeCpu);
@@ -587,9 +587,10 @@ fn thicker_films_under_the_two_tone_sky() {
 /// ONWARD_RAYS at 4 gave 1.487 / 1.007, at 32 the same as 8).
 #[test]
 fn onward_reflections_bring_overlapping_bubbles_closer_to_the_truth() {
-    let onward = image_settings(FilmMethod::Lut, Transport::DEFAULT);
+    // Without the bands (`the_spectral_bands_bring_the_lut_path_within_the_aims` adds them).
+    let onward = image_settings(FilmMethod::Lut, Transport::RGB_PRODUCTS);
     let without_onward =
-        image_settings(FilmMethod::Lut, Transport { onward_reflections: false, ..Transport::DEFAULT });
+        image_settings(FilmMethod::Lut, Transport { onward_reflections: false, ..Transport::RGB_PRODUCTS });
     eprintln!("| scene | path | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
     for (scene, (truth, classes)) in image_scenes().iter().zip(truths()) {
         let (cpu, _) = render(scene, &onward, Path::RealTimeCpu);
@@ -648,12 +649,12 @@ fn carrying_the_diagonal_polarisation_brings_overlapping_bubbles_to_the_truth() 
     let cross_terms = against(&no_retardance, truth, "the truth with no retardance, against the truth");
     assert!(cross_terms.interior.p99 <= 0.05 && cross_terms.rim.p99 <= 0.05, "{cross_terms:?}");
     let lut = |onward_reflections, diagonal| {
-        let transport = Transport { onward_reflections, diagonal, ..Transport::DEFAULT };
+        let transport = Transport { onward_reflections, diagonal, ..Transport::RGB_PRODUCTS };
         render(scene, &image_settings(FilmMethod::Lut, transport), Path::RealTimeCpu).0
     };
     for onward in [false, true] {
         let (with, without) = (lut(onward, true), lut(onward, false));
-        let name = if onward { "default" } else { "no onward reflections" };
+        let name = if onward { "no spectral bands" } else { "no onward reflections, no spectral bands" };
         let e_without = against(&without, truth, &format!("lut, CPU, {name}, no w_U, against the truth"));
         let e_dropped =
             against(&without, &s_and_p, &format!("lut, CPU, {name}, no w_U, against the truth without w_U"));
@@ -703,49 +704,40 @@ fn the_real_time_cross_terms_are_close_to_the_films_own() {
     assert!(at(0.5) <= 0.01 && at(0.9) <= 0.03, "{:?}", [at(0.5), at(0.9), at(0.99)]);
 }
 
-/// With the spectral bands (Eq. M7-M9) the products of film colours along a path are corrected,
-/// and the LUT path meets the aims in every scene, the two-tone sky's interior (1.014 without)
-/// included, on both twins, and no scene's interior p99 is worse than without them (measured on
-/// the CPU twin, interior p99 without / with: 1.014 / 0.859, 0.202 / 0.142, 0.805 / 0.728,
+/// The spectral bands (Eq. M7-M9), which the default carries, correct the products of film
+/// colours along a path: with RGB products alone (`--no-spectral-bands`) the two-tone sky's
+/// interior misses its aim, and no scene's interior p99 is better than with the bands (measured
+/// on the CPU twin, interior p99 without / with: 1.014 / 0.859, 0.202 / 0.142, 0.805 / 0.728,
 /// 0.525 / 0.362, 0.942 / 0.687; rim 1.767 / 1.217, 0.246 / 0.249, 0.873 / 0.630, 0.666 / 0.457,
-/// 1.007 / 0.858: the lobes' rim, far inside its aim, moves by 0.003). With one bounce instead of
-/// the default's 2 (the rest of each chord series takes the later ones, Eq. M5) the bands meet the
-/// aims too (the same p99 to 0.001 in the one-bubble scenes; overlapping bubbles 0.675 / 0.902).
+/// 1.007 / 0.858: the lobes' rim, far inside its aim, moves by 0.003; the default on both twins
+/// is `the_lut_path_against_the_truth`). With one bounce instead of the default's 2 (the rest of
+/// each chord series takes the later ones, Eq. M5) the bands meet the aims too (the same p99 to
+/// 0.001 in the one-bubble scenes; overlapping bubbles 0.675 / 0.902).
 #[test]
 fn the_spectral_bands_bring_the_lut_path_within_the_aims() {
     eprintln!("| scene | path | interior dE2000 mean / p99 / max | rim mean / p99 / max | luminance bias |");
+    let mut missed = 0;
     for (scene, (truth, classes)) in image_scenes().iter().zip(truths()) {
-        let plain = image_settings(FilmMethod::Lut, Transport::DEFAULT);
-        let bands = image_settings(FilmMethod::Lut, Transport { bands: true, ..Transport::DEFAULT });
-        let (without, _) = render(scene, &plain, Path::RealTimeCpu);
-        let (cpu, _) = render(scene, &bands, Path::RealTimeCpu);
-        let (gpu, _) = render(scene, &bands, Path::Gpu);
-        let before = image_error(&without, truth, classes, 1.0, Primaries::Rec709);
-        eprintln!("{}", row(&format!("{} | lut, CPU", scene.name), &before));
-        for (path, frame) in [("lut, spectral bands, CPU", &cpu), ("lut, spectral bands, GPU", &gpu)] {
-            let e = image_error(frame, truth, classes, 1.0, Primaries::Rec709);
-            eprintln!("{}", row(&format!("{} | {path}", scene.name), &e));
-            assert!(
-                e.interior.p99 <= 1.0 && e.rim.p99 <= 2.0 && e.luminance_bias.abs() <= 0.005,
-                "{} | {path}: {e:?}",
-                scene.name
-            );
-        }
-        let after = image_error(&cpu, truth, classes, 1.0, Primaries::Rec709);
+        let against_truth = |transport| {
+            let (frame, _) = render(scene, &image_settings(FilmMethod::Lut, transport), Path::RealTimeCpu);
+            image_error(&frame, truth, classes, 1.0, Primaries::Rec709)
+        };
+        let (before, after) = (against_truth(Transport::RGB_PRODUCTS), against_truth(Transport::DEFAULT));
+        eprintln!("{}", row(&format!("{} | lut, no spectral bands, CPU", scene.name), &before));
+        eprintln!("{}", row(&format!("{} | lut, default (spectral bands), CPU", scene.name), &after));
         assert!(
             after.interior.p99 <= before.interior.p99,
             "{}: {after:?} against {before:?} without the bands",
             scene.name
         );
-        let twins = image_error(&gpu, &cpu, classes, 1.0, Primaries::Rec709);
-        eprintln!("{}", row(&format!("{} | GPU against CPU", scene.name), &twins));
-        assert!(twins.interior.p99 <= 0.1 && twins.rim.p99 <= 0.1, "{}: {twins:?}", scene.name);
-        let one = Transport { bands: true, reflected_bounces: 1, ..Transport::DEFAULT };
+        missed += usize::from(before.interior.p99 > 1.0);
+        let one = Transport { reflected_bounces: 1, ..Transport::DEFAULT };
         let (one, _) = render(scene, &image_settings(FilmMethod::Lut, one), Path::RealTimeCpu);
         let e = image_error(&one, truth, classes, 1.0, Primaries::Rec709);
         eprintln!("{}", row(&format!("{} | lut, 1 bounce, spectral bands, CPU", scene.name), &e));
         assert!(e.interior.p99 <= 1.0 && e.rim.p99 <= 2.0 && e.luminance_bias.abs() <= 0.005, "{e:?}");
     }
+    assert_eq!(missed, 1, "RGB products alone miss the interior aim under the two-tone sky only");
 }
 
 /// Over a film that varies (the films of `the_rest_of_a_chord_series_helps_where_the_film_varies`),

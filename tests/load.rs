@@ -37,13 +37,19 @@ fn sizes_beyond_the_device_are_refused_with_its_limit() {
     assert!(error.to_string().contains("--samples 5000: expected 1..=1024"), "{error}");
 }
 
+/// The default transport carries the spectral bands, which are baked beside a LUT: the LUT takes
+/// them, other film methods none, and `--no-spectral-bands` none either.
 #[test]
-fn spectral_bands_without_a_lut_are_refused() {
-    let spectral = settings(64, 36, 1, FilmMethod::Spectral(Some(16)), Aov::Beauty);
-    let bands = Settings { transport: Transport { bands: true, ..Transport::DEFAULT }, ..spectral };
-    let error = Prepared::new(&Scene::builtin(), &bands).err().expect("refused").to_string();
-    assert!(error.contains("--spectral-bands with --film spectral:16"), "{error}");
-    assert!(error.contains("use --film lut"), "{error}");
+fn the_spectral_bands_are_the_luts_only() {
+    let bands_of = |film, transport| {
+        let s = Settings { transport, ..settings(64, 36, 1, film, Aov::Beauty) };
+        let prepared = Prepared::new(&Scene::builtin(), &s).unwrap();
+        (prepared.transport.bands, prepared.bands.len())
+    };
+    // One band table a LUT layer: the built-in bubbles are all of one soap film.
+    assert_eq!(bands_of(FilmMethod::Lut, Transport::DEFAULT), (true, 1));
+    assert_eq!(bands_of(FilmMethod::Spectral(Some(16)), Transport::DEFAULT), (false, 0));
+    assert_eq!(bands_of(FilmMethod::Lut, Transport::RGB_PRODUCTS), (false, 0));
 }
 
 #[test]

@@ -78,7 +78,7 @@ fn every_exr_names_its_chromaticities_and_settings_byte_for_byte() {
             "samples = 1\n".into(),
             "time_s = 0.5\n".into(),
             "polarised = true\n".into(),
-            "spectral_bands = false\n".into(),
+            "spectral_bands = true\n".into(),
             "scene = builtin\n".into(),
             format!("lut0.primaries = {primaries}\n"),
             "lut0.n_film = 1.33\n".into(),

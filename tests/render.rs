@@ -75,14 +75,17 @@ fn gpu_and_cpu_agree_from_the_lut() {
 }
 
 /// The band tables end at `bands::BAND_THICKNESS_NM` and hand thicker films flat bands, on both
-/// paths: the largest bubble's film reaches past that end.
+/// paths: the largest bubble's film reaches past that end. And the products of RGB colours
+/// alone (`--no-spectral-bands`), which the default corrects.
 #[test]
-fn gpu_and_cpu_agree_with_the_spectral_bands_past_their_tables_end() {
+fn gpu_and_cpu_agree_with_the_spectral_bands_past_their_tables_end_and_without_them() {
     let mut scene = in_the_sky(Scene::builtin());
     scene.bubbles[0].thickness_max_nm = 2.5 * thinfilm_bake::bands::BAND_THICKNESS_NM as f32;
-    let transport = Transport { bands: true, ..Transport::DEFAULT };
-    let s = Settings { transport, ..settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty) };
-    assert_gpu_matches_cpu(&scene, &s, 1.5, "LUT, spectral bands");
+    let s = settings(320, 180, 2, FilmMethod::Lut, Aov::Beauty);
+    assert!(s.transport.bands, "the default carries the bands");
+    assert_gpu_matches_cpu(&scene, &s, 1.5, "LUT, spectral bands past their tables");
+    let rgb = Settings { transport: Transport::RGB_PRODUCTS, ..s };
+    assert_gpu_matches_cpu(&in_the_sky(Scene::builtin()), &rgb, 1.5, "LUT, no spectral bands");
 }
 
 /// The renderer's half LUTs take one texel a film on the GPU, float ones two (`gpu::lut_words`):

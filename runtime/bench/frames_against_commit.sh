@@ -21,13 +21,14 @@ fi
 cargo build --release --quiet -p thinfilm-render
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 
-names=("$commit" "first model" "default" "spectral bands" "spectral bands, 1 bounce")
+names=("$commit" "first model" "default (spectral bands)" "no spectral bands" "1 bounce" "none (no film)")
 runs=(
   "$old/target/release/thinfilm-render"
-  "target/release/thinfilm-render --unpolarised --reflected-bounces 1 --no-chord-rest --no-onward-reflections"
+  "target/release/thinfilm-render --unpolarised --reflected-bounces 1 --no-chord-rest --no-onward-reflections --no-spectral-bands"
   "target/release/thinfilm-render"
-  "target/release/thinfilm-render --spectral-bands"
-  "target/release/thinfilm-render --spectral-bands --reflected-bounces 1"
+  "target/release/thinfilm-render --no-spectral-bands"
+  "target/release/thinfilm-render --reflected-bounces 1"
+  "target/release/thinfilm-render --film none"
 )
 times=$(mktemp)
 for round in $(seq "$rounds"); do

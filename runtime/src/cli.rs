@@ -135,14 +135,13 @@ struct Args {
     /// the truth there (runtime/MODEL.md Eq. M6).
     #[arg(long)]
     no_onward_reflections: bool,
-    /// Real-time path, with the LUT: correct the products of film colours along each ray (the
-    /// colour of light that has crossed several films is not the product of their colours) by
-    /// the films' mean reflectances over four bands of the spectrum, baked at start-up into
-    /// tables beside the LUT for films up to 2 um (about 0.1 s; thicker films take no
-    /// correction); closer to the ground truth over films of a few hundred nm, about 9% slower a
-    /// frame on the built-in scene (runtime/MODEL.md Eq. M7-M9)
+    /// Real-time path, with the LUT: take the colour of light that has crossed several films as
+    /// the product of their colours alone, without the correction by the films' mean
+    /// reflectances over four bands of the spectrum (baked at start-up beside the LUT for films
+    /// up to 2 um, about 0.1 s); about 9% faster a frame on the built-in scene, further from the
+    /// ground truth over films of a few hundred nm (runtime/MODEL.md Eq. M7-M9)
     #[arg(long)]
-    spectral_bands: bool,
+    no_spectral_bands: bool,
     /// Benchmark: render the frames (--frames, default 100) without writing images, then print
     /// start-up times and one line of key=value results (median and p95 ms per frame, resident
     /// memory after the first tenth of the frames and at the end, ...).
@@ -191,7 +190,7 @@ pub fn run() -> Result<()> {
             reflected_bounces: args.reflected_bounces,
             chord_rest: !args.no_chord_rest,
             onward_reflections: !args.no_onward_reflections,
-            bands: args.spectral_bands,
+            bands: !args.no_spectral_bands,
         },
         ..Settings::new(args.width, args.height, args.samples, args.film, args.aov)
     };

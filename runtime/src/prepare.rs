@@ -183,7 +183,11 @@ impl Prepared {
             stacks,
             spectrum,
             primaries: settings.primaries,
-            transport: settings.transport,
+            // The bands are baked beside a LUT (Eq. M7): other film methods carry none.
+            transport: Transport {
+                bands: settings.transport.bands && settings.film == FilmMethod::Lut,
+                ..settings.transport
+            },
         })
     }
 
@@ -298,13 +302,6 @@ fn check(scene: &Scene, settings: &Settings) -> Result<(), PrepareError> {
             "--film belcour with --primaries {}: belcour is Rec.709 only (its shader converts to \
              Rec.709); use another film method or --primaries rec709",
             settings.primaries
-        ));
-    }
-    if settings.transport.bands && settings.film != FilmMethod::Lut {
-        return bad(format!(
-            "--spectral-bands with --film {}: the bands are baked beside a LUT (runtime/MODEL.md \
-             Eq. M7); use --film lut, or leave --spectral-bands off",
-            settings.film.name()
         ));
     }
     let bounces = settings.transport.reflected_bounces;

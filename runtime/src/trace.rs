@@ -70,6 +70,7 @@ pub struct Transport {
     pub onward_reflections: bool,
     /// With the LUT, the products of film colours along a ray are corrected by the films'
     /// means over SPECTRAL_BANDS bands of the spectrum (Eq. M7-M9); false: RGB products alone.
+    /// Other film methods carry none (`Prepared::new` turns it off for them).
     pub bands: bool,
 }
 
@@ -86,15 +87,18 @@ impl Transport {
     /// What the renderer draws with unless told otherwise. Two bounces, not more: the rest of
     /// each chord series (Eq. M5) takes the later ones, and the frame time the bounces after the
     /// second took pays for the onward reflections (Eq. M6), which bring overlapping bubbles to
-    /// the truth (runtime/MODEL.md, "The default transport").
+    /// the truth; the spectral bands (Eq. M9) bring the two-tone sky's interior within the aims
+    /// (runtime/MODEL.md, "The default transport").
     pub const DEFAULT: Transport = Transport {
         polarised: true,
         diagonal: true,
         reflected_bounces: 2,
         chord_rest: true,
         onward_reflections: true,
-        bands: false,
+        bands: true,
     };
+    /// The default with RGB products alone (`--no-spectral-bands`).
+    pub const RGB_PRODUCTS: Transport = Transport { bands: false, ..Transport::DEFAULT };
 }
 
 /// Everything the tracer reads, for one frame.

@@ -86,7 +86,8 @@ pub fn transport_name(t: Transport) -> String {
 /// default, which `films` already has: the first real-time model, each of its shortcuts alone,
 /// the w_U of a turn dropped, fewer bounces and more, the onward reflections (Eq. M6) left off,
 /// the default of earlier versions (6 bounces, no onward reflections), whose frame time the
-/// default spends on them instead, and the products corrected by the spectral bands (Eq. M9).
+/// default spends on them instead, and the products of RGB colours alone, without the spectral
+/// bands (Eq. M9).
 pub fn transport_configs(films: &[Config]) -> Vec<Config> {
     let lut = films
         .iter()
@@ -103,7 +104,7 @@ pub fn transport_configs(films: &[Config]) -> Vec<Config> {
         Transport { onward_reflections: false, ..default },
         Transport { reflected_bounces: 6, onward_reflections: false, ..default },
         Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
-        Transport { bands: true, ..default },
+        Transport::RGB_PRODUCTS,
     ]
     .into_iter()
     .map(|transport| Config { name: format!("lut, {}", transport_name(transport)), transport, ..lut.clone() })
@@ -213,16 +214,16 @@ mod tests {
                 Transport { onward_reflections: false, ..default },
                 Transport { reflected_bounces: 6, onward_reflections: false, ..default },
                 Transport { reflected_bounces: MAX_REFLECTED_BOUNCES, ..default },
-                Transport { bands: true, ..default },
+                Transport::RGB_PRODUCTS,
             ]
         );
         assert!(!transports.contains(&Transport::DEFAULT), "the default is a film method's row");
         assert!(options.iter().all(|c| c.film == FilmMethod::Lut && c.lut.is_none()));
         assert_eq!(options[0].name, "lut, s and p averaged, 1 bounce, rest whole, no onward reflections");
-        assert_eq!(options[2].name, "lut, s and p apart, no diagonal, 2 bounces");
-        assert_eq!(options[5].name, "lut, s and p apart, 2 bounces, rest whole");
-        assert_eq!(options[6].name, "lut, s and p apart, 2 bounces, no onward reflections");
-        assert_eq!(options[7].name, "lut, s and p apart, 6 bounces, no onward reflections");
-        assert_eq!(options[9].name, "lut, s and p apart, 2 bounces, spectral bands");
+        assert_eq!(options[2].name, "lut, s and p apart, no diagonal, 2 bounces, spectral bands");
+        assert_eq!(options[5].name, "lut, s and p apart, 2 bounces, rest whole, spectral bands");
+        assert_eq!(options[6].name, "lut, s and p apart, 2 bounces, no onward reflections, spectral bands");
+        assert_eq!(options[7].name, "lut, s and p apart, 6 bounces, no onward reflections, spectral bands");
+        assert_eq!(options[9].name, "lut, s and p apart, 2 bounces");
     }
 }

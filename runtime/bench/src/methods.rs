@@ -63,10 +63,14 @@ fn points(n: usize) -> Vec<[f32; 2]> {
         .collect()
 }
 
-/// The film methods compared, each with the default transport: each film method, and the LUT at
-/// several sizes and precisions (baked into `dir`; the built-in one has no file).
+/// The film methods compared, each with the default transport (the spectral bands with the LUT
+/// only, as the renderer carries them): each film method, and the LUT at several sizes and
+/// precisions (baked into `dir`; the built-in one has no file).
 pub fn film_configs(dir: &Path) -> Result<Vec<Config>, BenchError> {
-    let config = |name: String, film, lut| Config { name, film, lut, transport: Transport::DEFAULT };
+    let config = |name: String, film, lut| {
+        let transport = Transport { bands: film == FilmMethod::Lut, ..Transport::DEFAULT };
+        Config { name, film, lut, transport }
+    };
     let mut list =
         vec![config("none".into(), FilmMethod::None, None), config("rgb3".into(), FilmMethod::Rgb3, None)];
     for n in [8, 16, 32, 81] {
