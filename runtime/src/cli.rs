@@ -138,7 +138,7 @@ struct Args {
     /// Real-time path, with the LUT: take the colour of light that has crossed several films as
     /// the product of their colours alone, without the correction by the films' mean
     /// reflectances over four bands of the spectrum (baked at start-up beside the LUT for films
-    /// up to 2 um, about 0.1 s); about 9% faster a frame on the built-in scene, further from the
+    /// up to 2 um, about 0.1 s); about 8% faster a frame on the built-in scene, further from the
     /// ground truth over films of a few hundred nm (runtime/MODEL.md Eq. M7-M9)
     #[arg(long)]
     no_spectral_bands: bool,
