@@ -502,16 +502,17 @@ fn the_rest_of_a_chord_series_helps_where_the_film_varies() {
     // by 0.014 (2.532 against 2.518). One bounce and the rest: rim 10.0 and 3.3. The bounces read
     // the film at their own crossings, so 6 do better than 2 under the lobes (interior 0.36, rim
     // 1.68) and the same under the two-tone sky (2.53, 5.06).
-    // Without the bands (which the next test measures), so that the rest is what changes.
+    // Without the bands (`the_spectral_bands_help_where_the_film_varies` adds them), so that the
+    // rest is what changes.
     for (scene, truth, classes) in varying_films() {
-        let default = Transport::RGB_PRODUCTS;
-        let six = Transport { reflected_bounces: 6, ..default };
+        let base = Transport::RGB_PRODUCTS;
+        let six = Transport { reflected_bounces: 6, ..base };
         let [rest, whole, rest_6, whole_6, one_bounce] = [
-            ("default", default),
-            ("the rest whole", Transport { chord_rest: false, ..default }),
+            ("2 bounces, no spectral bands", base),
+            ("the rest whole", Transport { chord_rest: false, ..base }),
             ("6 bounces", six),
             ("6 bounces, the rest whole", Transport { chord_rest: false, ..six }),
-            ("one bounce", Transport { reflected_bounces: 1, ..default }),
+            ("one bounce", Transport { reflected_bounces: 1, ..base }),
         ]
         .map(|(what, transport)| {
             let (frame, _) = render(&scene, &image_settings(FilmMethod::Lut, transport), Path::RealTimeCpu);

@@ -104,8 +104,7 @@ pub struct BandTables {
 
 impl BandTables {
     /// The grid of the band tables of a LUT of `spec`: its films up to BAND_THICKNESS_NM at the
-    /// LUT's density along its axes, then the incoherent sum, which a LUT of thicker films only
-    /// has its band tables hold.
+    /// LUT's density along its axes, then the incoherent sum, which every thicker film takes.
     pub fn spec_for(spec: &LutSpec) -> LutSpec {
         let coarser = |n: usize| n.div_ceil(BAND_TABLE_DIVISOR).max(2);
         let (thinnest, thickest) = spec.thickness_nm;
@@ -134,9 +133,9 @@ impl BandTables {
     }
 
     /// The band means at (d, cos theta): those of the nearest texel (with no thin-film limit:
-    /// that is a colour), flat past the tables' end. They only correct a product of films (Eq. M9), and against bilinear
-    /// lookups the image scenes' p99 moved by at most 0.035 either way, for one texel load a
-    /// crossing instead of four (runtime/MODEL.md §11). Twin of `band_sample`.
+    /// that is a colour), flat past the tables' end. They only correct a product of films (Eq.
+    /// M9), and against bilinear lookups the image scenes' p99 moved by at most 0.035 either way,
+    /// for one texel load a crossing instead of four (runtime/MODEL.md §11). Twin of `band_sample`.
     pub fn sample(&self, d_nm: f32, cos_theta: f32) -> BandMeans {
         *nearest(&self.spec, &self.texels, d_nm, cos_theta)
     }

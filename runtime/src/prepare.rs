@@ -183,11 +183,7 @@ impl Prepared {
             stacks,
             spectrum,
             primaries: settings.primaries,
-            // The bands are baked beside a LUT (Eq. M7): other film methods carry none.
-            transport: Transport {
-                bands: settings.transport.bands && settings.film == FilmMethod::Lut,
-                ..settings.transport
-            },
+            transport: settings.transport.for_film(settings.film),
         })
     }
 

@@ -6,7 +6,7 @@ use crate::bvh::{Bvh, Crossings};
 use crate::camera::{sample_offset, View};
 use crate::crossing::{shell_crossing, shell_roots, Crossing};
 use crate::env::EnvMap;
-use crate::film::FilmShading;
+use crate::film::{FilmMethod, FilmShading};
 use crate::frame::Aov;
 use crate::layout::BubbleData;
 use crate::noise::{thickness_nm, NoiseFilm};
@@ -70,7 +70,7 @@ pub struct Transport {
     pub onward_reflections: bool,
     /// With the LUT, the products of film colours along a ray are corrected by the films'
     /// means over SPECTRAL_BANDS bands of the spectrum (Eq. M7-M9); false: RGB products alone.
-    /// Other film methods carry none (`Prepared::new` turns it off for them).
+    /// Other film methods carry none (`Transport::for_film`).
     pub bands: bool,
 }
 
@@ -99,6 +99,12 @@ impl Transport {
     };
     /// The default with RGB products alone (`--no-spectral-bands`).
     pub const RGB_PRODUCTS: Transport = Transport { bands: false, ..Transport::DEFAULT };
+
+    /// This transport as `film` carries it: the bands are baked beside a LUT (Eq. M7), so other
+    /// film methods carry none.
+    pub fn for_film(self, film: FilmMethod) -> Transport {
+        Transport { bands: self.bands && film == FilmMethod::Lut, ..self }
+    }
 }
 
 /// Everything the tracer reads, for one frame.

@@ -67,10 +67,8 @@ fn points(n: usize) -> Vec<[f32; 2]> {
 /// only, as the renderer carries them): each film method, and the LUT at several sizes and
 /// precisions (baked into `dir`; the built-in one has no file).
 pub fn film_configs(dir: &Path) -> Result<Vec<Config>, BenchError> {
-    let config = |name: String, film, lut| {
-        let transport = Transport { bands: film == FilmMethod::Lut, ..Transport::DEFAULT };
-        Config { name, film, lut, transport }
-    };
+    let config =
+        |name: String, film, lut| Config { name, film, lut, transport: Transport::DEFAULT.for_film(film) };
     let mut list =
         vec![config("none".into(), FilmMethod::None, None), config("rgb3".into(), FilmMethod::Rgb3, None)];
     for n in [8, 16, 32, 81] {
