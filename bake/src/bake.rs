@@ -97,7 +97,9 @@ pub fn bake_spectrum(
     (rows.into_iter().flatten().flatten().collect(), transform)
 }
 
-/// One row of constant cos(theta_1) by the transform (Eq. 20), the film's harmonics given.
+/// One row of constant cos(theta_1) by the transform (Eq. 20), the film's harmonics given. The
+/// thinnest films, whose series are too long for the table, are summed directly with the row's
+/// stepped phasors (`bake_row`); a later texel that the transform cannot serve is summed on its own.
 pub fn transform_row(
     spec: &LutSpec,
     spectrum: &Spectrum,
@@ -108,16 +110,18 @@ pub fn transform_row(
 ) -> Vec<Polarised<DVec3>> {
     let film = spec.stack.at(cos_theta_1);
     let sum = DirectSum::new(spectrum);
-    (0..columns)
-        .map(|i| {
-            let d_nm = spec.thickness_at(i);
-            // d = 0 is the bare interface (Eq. 9), which has no harmonics; a texel whose series is
-            // too long for the table is summed on its own.
-            transform
-                .film_rgb_polarised(harmonics, d_nm)
-                .unwrap_or_else(|| sum.film_rgb_polarised_at(&film, d_nm))
-        })
-        .collect()
+    // d = 0 is the bare interface (Eq. 9), which has no harmonics.
+    let d: Vec<f64> = (0..columns).map(|i| spec.thickness_at(i)).collect();
+    let by_transform = transform.film_rgb_polarised_along(harmonics, &d);
+    let leading = by_transform.iter().take_while(|rgb| rgb.is_none()).count();
+    let mut rgb = bake_row(spec, spectrum, cos_theta_1, leading);
+    rgb.extend(
+        by_transform[leading..]
+            .iter()
+            .zip(leading..)
+            .map(|(rgb, i)| rgb.unwrap_or_else(|| sum.film_rgb_polarised_at(&film, d[i]))),
+    );
+    rgb
 }
 
 /// One row of constant cos(theta_1) by the direct sum: `Spectrum::film_rgb_polarised_at` at each
@@ -248,6 +252,66 @@ impl Phasors {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::airy::TAYLOR_TOLERANCE;
+    use crate::lut::Precision;
+
+    /// The default table, baked in f32, against the direct sum at every fifth texel of every row:
+    /// each within twice TAYLOR_TOLERANCE per unit of absolute weight (each side is within it of
+    /// Eq. 8 summed exactly) and the f32 rounding. The table holds every way a texel is baked:
+    /// directly summed rows, the thinnest films of transform rows by the row's stepped phasors,
+    /// texels summed on their own, and the transform.
+    #[test]
+    fn the_bake_is_the_direct_sum_within_its_bound() {
+        let spec = LutSpec { precision: Precision::Float, ..LutSpec::soap_default() };
+        let spectrum = spectrum_for(&spec);
+        let (texels, transform) = bake_spectrum(&spec, &spectrum, &|_| ());
+        let weight_abs: DVec3 = spectrum.samples.iter().map(|s| s.rgb_weight.abs()).sum();
+        let worst = (0..spec.height)
+            .into_par_iter()
+            .map(|row| {
+                let film = spec.stack.at(spec.cos_at(row));
+                (0..spec.width).step_by(5).fold(0.0f64, |worst, i| {
+                    let want = spectrum.film_rgb_polarised_at(&film, spec.thickness_at(i));
+                    let got = texels[row * spec.width + i].map(|c| DVec3::from_array(c.map(f64::from)));
+                    [(got.s, want.s), (got.p, want.p)].into_iter().fold(worst, |worst, (got, want)| {
+                        let rounding = want.abs() * f64::from(f32::EPSILON);
+                        worst.max(
+                            ((got - want).abs() / (2.0 * TAYLOR_TOLERANCE * weight_abs + rounding))
+                                .max_element(),
+                        )
+                    })
+                })
+            })
+            .reduce(|| 0.0, f64::max);
+        // How the texels were baked, as bake_spectrum decides it.
+        let envelope = transform::envelope_for(&spec, &spectrum);
+        let (harmonics, _) =
+            transform::lut_rows(&spec, &spectrum, envelope.as_deref(), &vec![spec.width; spec.height]);
+        let d: Vec<f64> = (0..spec.width).map(|i| spec.thickness_at(i)).collect();
+        let (mut direct_rows, mut leading, mut lone, mut by_transform) = (0, 0, 0, 0);
+        for h in &harmonics {
+            let Some(h) = h else {
+                direct_rows += 1;
+                continue;
+            };
+            let rgb = transform.film_rgb_polarised_along(h, &d);
+            let first = rgb.iter().take_while(|rgb| rgb.is_none()).count();
+            let on_their_own = rgb[first..].iter().filter(|rgb| rgb.is_none()).count();
+            (leading, lone, by_transform) =
+                (leading + first, lone + on_their_own, by_transform + rgb.len() - first - on_their_own);
+        }
+        eprintln!(
+            "bake against the direct sum: worst {worst:.2} of the bound; {direct_rows} direct rows, \
+             {leading} thinnest films by stepped phasors, {lone} texels on their own, {by_transform} by the transform"
+        );
+        assert!(worst <= 1.0, "{worst}");
+        assert!(
+            direct_rows > 0
+                && leading > spec.height
+                && lone > 0
+                && by_transform > spec.width * spec.height / 2
+        );
+    }
 
     /// bake/benches/point_sum.py, which `thinfilm-bake bake-times --numpy` times, sums what
     /// `bake_point_sum` sums: each texel within 1e-9 of it. Ignored, as it needs python3 with numpy:

@@ -11,6 +11,10 @@ use glam::DVec3;
 use num_complex::Complex64;
 use rayon::prelude::*;
 
+/// Partial sums a weighted sum over the nodes keeps (`chunk_sums`); the nodes are padded to a
+/// whole number of them.
+const LANES: usize = 4;
+
 /// The density's nodes in order of wavenumber and the jumps of its slope there, per channel.
 pub struct Kinks {
     kappa: Vec<f64>,
@@ -69,7 +73,6 @@ impl Kinks {
     /// sums over the nodes vectorise.
     pub fn sums<const P: usize>(&self, kappa_0: f64, du: f64, n: usize) -> Vec<[[Complex64; 3]; P]> {
         const CHUNK: usize = 64;
-        const LANES: usize = 4;
         // Nodes padded to a whole number of lanes with zero jumps.
         let len = self.kappa.len().next_multiple_of(LANES);
         let x: Vec<f64> = (0..len).map(|k| self.kappa.get(k).map_or(0.0, |kappa| kappa - kappa_0)).collect();
@@ -88,38 +91,77 @@ impl Kinks {
                 let (mut e_im, mut e_re): (Vec<f64>, Vec<f64>) =
                     x.iter().map(|x| (first as f64 * du * x).sin_cos()).unzip();
                 let mut out = vec![[[Complex64::ZERO; 3]; P]; CHUNK.min(n - first)];
-                for (i, o) in out.iter_mut().enumerate() {
-                    if i > 0 {
-                        for k in 0..len {
-                            (e_re[k], e_im[k]) = (
-                                e_re[k] * step_re[k] - e_im[k] * step_im[k],
-                                e_re[k] * step_im[k] + e_im[k] * step_re[k],
-                            );
-                        }
-                    }
-                    for (o, weights) in o.iter_mut().zip(&weights) {
-                        for (o, w) in o.iter_mut().zip(weights) {
-                            let (mut re, mut im) = ([0.0; LANES], [0.0; LANES]);
-                            for ((w, e_re), e_im) in w
-                                .chunks_exact(LANES)
-                                .zip(e_re.chunks_exact(LANES))
-                                .zip(e_im.chunks_exact(LANES))
-                            {
-                                for l in 0..LANES {
-                                    re[l] += w[l] * e_re[l];
-                                    im[l] += w[l] * e_im[l];
-                                }
-                            }
-                            *o = Complex64::new(
-                                (re[0] + re[1]) + (re[2] + re[3]),
-                                (im[0] + im[1]) + (im[2] + im[3]),
-                            );
-                        }
-                    }
-                }
+                chunk_sums(&weights, (&step_re, &step_im), (&mut e_re, &mut e_im), &mut out);
                 out
             })
             .collect()
+    }
+}
+
+/// One chunk of `Kinks::sums`: at each of its samples (the first at the phasors `e` given, each
+/// next one step on), sum_k w_k e_k for each weight row (per power p and channel c) in LANES
+/// partial sums, so that the sums over the nodes vectorise. Compiled for AVX2 as well where the
+/// CPU has it (without FMA, so that the values are the same on either path).
+fn chunk_sums<const P: usize>(
+    weights: &[[Vec<f64>; 3]],
+    step: (&[f64], &[f64]),
+    e: (&mut [f64], &mut [f64]),
+    out: &mut [[[Complex64; 3]; P]],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has just been found to support AVX2.
+        return unsafe { chunk_sums_avx2(weights, step, e, out) };
+    }
+    chunk_sums_body(weights, step, e, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn chunk_sums_avx2<const P: usize>(
+    weights: &[[Vec<f64>; 3]],
+    step: (&[f64], &[f64]),
+    e: (&mut [f64], &mut [f64]),
+    out: &mut [[[Complex64; 3]; P]],
+) {
+    chunk_sums_body(weights, step, e, out)
+}
+
+#[inline(always)]
+fn chunk_sums_body<const P: usize>(
+    weights: &[[Vec<f64>; 3]],
+    (step_re, step_im): (&[f64], &[f64]),
+    (e_re, e_im): (&mut [f64], &mut [f64]),
+    out: &mut [[[Complex64; 3]; P]],
+) {
+    let len = e_re.len();
+    let (e_im, step_re, step_im) = (&mut e_im[..len], &step_re[..len], &step_im[..len]);
+    for (i, o) in out.iter_mut().enumerate() {
+        if i > 0 {
+            for k in 0..len {
+                (e_re[k], e_im[k]) = (
+                    e_re[k] * step_re[k] - e_im[k] * step_im[k],
+                    e_re[k] * step_im[k] + e_im[k] * step_re[k],
+                );
+            }
+        }
+        // The three channels of a power in one pass, each phasor loaded once for them.
+        for (o, [w_r, w_g, w_b]) in o.iter_mut().zip(weights) {
+            let (mut re, mut im) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+            for k in (0..len).step_by(LANES) {
+                for (c, w) in
+                    [&w_r[k..k + LANES], &w_g[k..k + LANES], &w_b[k..k + LANES]].into_iter().enumerate()
+                {
+                    for l in 0..LANES {
+                        re[c][l] += w[l] * e_re[k + l];
+                        im[c][l] += w[l] * e_im[k + l];
+                    }
+                }
+            }
+            for (o, (re, im)) in o.iter_mut().zip(re.iter().zip(&im)) {
+                *o = Complex64::new((re[0] + re[1]) + (re[2] + re[3]), (im[0] + im[1]) + (im[2] + im[3]));
+            }
+        }
     }
 }
 

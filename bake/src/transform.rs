@@ -70,21 +70,62 @@ impl Harmonics {
     /// bound (Eq. 22).
     pub fn count_at(&self, u_1: f64, envelope: Option<&Envelope>) -> Option<usize> {
         // Both factors fall with m, so the first M is found by bisection, at most `series` deep.
-        let within = |m: usize| {
-            let decay = envelope.map_or(1.0, |e| e.relative((m + 1) as f64 * u_1));
-            self.abs_sum * self.abs_q.powi(m as i32) * decay <= 0.5 * TAYLOR_TOLERANCE
-        };
         let (mut m, mut end) = (0, self.series + 1);
         while m < end {
             let mid = (m + end) / 2;
-            if within(mid) {
+            if self.within(mid, u_1, envelope) {
                 end = mid;
             } else {
                 m = mid + 1;
             }
         }
+        self.checked(m)
+    }
+
+    /// Whether the rest after m harmonics is within TAYLOR_TOLERANCE / 2 (Eq. 21).
+    fn within(&self, m: usize, u_1: f64, envelope: Option<&Envelope>) -> bool {
+        let decay = envelope.map_or(1.0, |e| e.relative((m + 1) as f64 * u_1));
+        self.abs_sum * self.abs_q.powi(m as i32) * decay <= 0.5 * TAYLOR_TOLERANCE
+    }
+
+    /// The count m if the table serves it: at most `series`, and a sum of |C_m| within the
+    /// interpolation bound (Eq. 22).
+    fn checked(&self, m: usize) -> Option<usize> {
         let prefix = self.abs_sum * (1.0 - self.abs_q.powi(m as i32));
         (m <= self.series && prefix <= MAX_COEFFICIENT_SUM).then_some(m)
+    }
+}
+
+/// `Harmonics::count_at` for films of growing thickness, as along a row of a LUT: both factors
+/// of Eq. 21 fall as u_1 grows, so a film needs no more harmonics than a thinner one, and each
+/// count is found by stepping down from the last instead of by a bisection.
+pub struct RowCounts<'a> {
+    harmonics: &'a Harmonics,
+    envelope: Option<&'a Envelope>,
+    /// The last film's first m within the bound (`series` + 1 where none is), and its u_1.
+    last: Option<(usize, f64)>,
+}
+
+impl<'a> RowCounts<'a> {
+    pub fn new(harmonics: &'a Harmonics, envelope: Option<&'a Envelope>) -> Self {
+        RowCounts { harmonics, envelope, last: None }
+    }
+
+    /// `count_at(u_1)`, u_1 at least the last call's.
+    pub fn at(&mut self, u_1: f64) -> Option<usize> {
+        let h = self.harmonics;
+        let mut m = match self.last {
+            Some((m, last_u_1)) => {
+                assert!(u_1 >= last_u_1, "RowCounts takes films of growing thickness");
+                m
+            }
+            None => h.series + 1,
+        };
+        while m > 0 && h.within(m - 1, u_1, self.envelope) {
+            m -= 1;
+        }
+        self.last = Some((m, u_1));
+        h.checked(m)
     }
 }
 
@@ -164,63 +205,149 @@ impl SpectralTransform {
         (self.table.len() - 2) as f64 * self.du
     }
 
-    /// `film_rgbs` of s and of p light.
+    /// The colours of s and of p light reflected by a film of thickness `d_nm` > 0 (Eq. 20); None
+    /// where its harmonics are more than the table serves or read beyond it.
     pub fn film_rgb_polarised(
         &self,
         harmonics: &Polarised<Harmonics>,
         d_nm: f64,
     ) -> Option<Polarised<DVec3>> {
-        self.film_rgbs([&harmonics.s, &harmonics.p], d_nm).map(|[s, p]| Polarised { s, p })
+        let envelope = self.envelope.as_deref();
+        self.film_rgbs_counted(harmonics, d_nm, |u_1| {
+            Some([harmonics.s.count_at(u_1, envelope)?, harmonics.p.count_at(u_1, envelope)?])
+        })
     }
 
-    /// Linear reflectance factors of a film of thickness `d_nm > 0` (Eq. 20) for several lights
-    /// (the same phase_per_nm): A0 F_c(0) + Re[sum_m C_m F_c(m u_1)], u_1 = phase_per_nm d, each.
-    /// Each harmonic's table read, the costly part, serves them all; each light's sum is the same
-    /// as on its own. None where the harmonics read beyond the table.
-    fn film_rgbs<const N: usize>(&self, harmonics: [&Harmonics; N], d_nm: f64) -> Option<[DVec3; N]> {
+    /// `film_rgb_polarised` at each of `thickness_nm`, which must grow (a row of a LUT), the
+    /// harmonics counted by `RowCounts`.
+    pub fn film_rgb_polarised_along(
+        &self,
+        harmonics: &Polarised<Harmonics>,
+        thickness_nm: &[f64],
+    ) -> Vec<Option<Polarised<DVec3>>> {
+        let envelope = self.envelope.as_deref();
+        let (mut s, mut p) = (RowCounts::new(&harmonics.s, envelope), RowCounts::new(&harmonics.p, envelope));
+        thickness_nm
+            .iter()
+            .map(|&d_nm| self.film_rgbs_counted(harmonics, d_nm, |u_1| Some([s.at(u_1)?, p.at(u_1)?])))
+            .collect()
+    }
+
+    /// `film_rgbs` of s and of p light, the harmonics of each counted by `counts(u_1)`.
+    fn film_rgbs_counted(
+        &self,
+        harmonics: &Polarised<Harmonics>,
+        d_nm: f64,
+        counts: impl FnOnce(f64) -> Option<[usize; 2]>,
+    ) -> Option<Polarised<DVec3>> {
         if d_nm.is_nan() || d_nm <= 0.0 {
             return None;
         }
-        let u_1 = harmonics[0].phase_per_nm * d_nm;
-        let mut counts = [0; N];
-        for (count, h) in counts.iter_mut().zip(harmonics) {
-            debug_assert_eq!(h.phase_per_nm, harmonics[0].phase_per_nm, "lights of one film");
-            *count = h.count_at(u_1, self.envelope.as_deref())?;
-        }
-        let most = counts.into_iter().max().unwrap_or(0);
-        if most as f64 * u_1 > self.u_max() {
+        let u_1 = harmonics.s.phase_per_nm * d_nm;
+        let counts = counts(u_1)?;
+        self.film_rgbs([&harmonics.s, &harmonics.p], u_1, counts).map(|[s, p]| Polarised { s, p })
+    }
+
+    /// Linear reflectance factors of a film with u_1 = phase_per_nm d > 0 (Eq. 20) for several
+    /// lights (the same phase_per_nm), `counts` harmonics each: A0 F_c(0) + Re[sum_m C_m F_c(m u_1)].
+    /// Each harmonic's table read, the costly part, serves them all; each light's sum is the same
+    /// as on its own. None where the harmonics read beyond the table.
+    fn film_rgbs<const N: usize>(
+        &self,
+        harmonics: [&Harmonics; N],
+        u_1: f64,
+        counts: [usize; N],
+    ) -> Option<[DVec3; N]> {
+        if counts.into_iter().max().unwrap_or(0) as f64 * u_1 > self.u_max() {
             return None;
         }
         // C_m e^{i m u_1 kappa_0}, with the factor taken out of G, advances by one multiplication
         // per m: by q e^{i u_1 kappa_0}.
         let shift_1 = Complex64::from_polar(1.0, u_1 * self.kappa_0);
-        let mut k = harmonics.map(|h| h.b * shift_1);
+        let k = harmonics.map(|h| h.b * shift_1);
         let step = harmonics.map(|h| h.q * shift_1);
-        let mut rgb = [[0.0; 3]; N];
-        for m in 0..most {
-            let x = (m + 1) as f64 * u_1 / self.du;
-            let j = x as usize;
-            let h = hermite_quintic(x - j as f64);
-            let (g_a, g_b) = (&self.table[j], &self.table[j + 1]);
-            // G_c at x per channel, then Re[k G_c] for each light that still reads it.
-            let g: [Complex64; 3] = std::array::from_fn(|c| {
-                let (a, b) = (&g_a[c], &g_b[c]);
-                a[0] * h[0] + a[1] * h[1] + a[2] * h[2] + b[0] * h[3] + b[1] * h[4] + b[2] * h[5]
-            });
-            for (((out, k), step), &count) in rgb.iter_mut().zip(&mut k).zip(&step).zip(&counts) {
-                if m < count {
-                    for (o, g) in out.iter_mut().zip(&g) {
-                        *o += k.re * g.re - k.im * g.im;
-                    }
-                }
-                *k *= step;
-            }
-        }
+        let rgb = self.harmonic_sums(u_1, counts, k, step);
         let mut out = [DVec3::ZERO; N];
         for ((o, rgb), h) in out.iter_mut().zip(rgb).zip(harmonics) {
             *o = self.white * h.incoherent + DVec3::from_array(rgb);
         }
         Some(out)
+    }
+}
+
+impl SpectralTransform {
+    /// Re[sum_m C_m F_c(m u_1)] of Eq. 20 per light and channel, for `counts` harmonics each: C_m
+    /// e^{i m u_1 kappa_0} is `k` at m = 1 and advances by `step`. Compiled for AVX2 as well where
+    /// the CPU has it (without FMA, so that the values are the same on either path).
+    fn harmonic_sums<const N: usize>(
+        &self,
+        u_1: f64,
+        counts: [usize; N],
+        k: [Complex64; N],
+        step: [Complex64; N],
+    ) -> [[f64; 3]; N] {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been found to support AVX2.
+            return unsafe { self.harmonic_sums_avx2(u_1, counts, k, step) };
+        }
+        self.harmonic_sums_body(u_1, counts, k, step)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn harmonic_sums_avx2<const N: usize>(
+        &self,
+        u_1: f64,
+        counts: [usize; N],
+        k: [Complex64; N],
+        step: [Complex64; N],
+    ) -> [[f64; 3]; N] {
+        self.harmonic_sums_body(u_1, counts, k, step)
+    }
+
+    #[inline(always)]
+    fn harmonic_sums_body<const N: usize>(
+        &self,
+        u_1: f64,
+        counts: [usize; N],
+        mut k: [Complex64; N],
+        step: [Complex64; N],
+    ) -> [[f64; 3]; N] {
+        let most = counts.into_iter().max().unwrap_or(0);
+        let mut rgb = [[0.0; 3]; N];
+        let x_1 = u_1 / self.du;
+        // The table positions and Hermite weights of a block of harmonics first, none waiting on
+        // another, then their reads and sums.
+        const BLOCK: usize = 8;
+        for m_0 in (0..most).step_by(BLOCK) {
+            let mut j = [0; BLOCK];
+            let mut h = [[0.0; 6]; BLOCK];
+            for b in 0..BLOCK {
+                let x = (m_0 + b + 1) as f64 * x_1;
+                j[b] = x as i64;
+                h[b] = hermite_quintic(x - j[b] as f64);
+            }
+            for b in 0..BLOCK.min(most - m_0) {
+                let m = m_0 + b;
+                let (g_a, g_b) = (&self.table[j[b] as usize], &self.table[j[b] as usize + 1]);
+                let h = &h[b];
+                // G_c at x per channel, then Re[k G_c] for each light that still reads it.
+                let g: [Complex64; 3] = std::array::from_fn(|c| {
+                    let (a, b) = (&g_a[c], &g_b[c]);
+                    a[0] * h[0] + a[1] * h[1] + a[2] * h[2] + b[0] * h[3] + b[1] * h[4] + b[2] * h[5]
+                });
+                for (((out, k), step), &count) in rgb.iter_mut().zip(&mut k).zip(&step).zip(&counts) {
+                    if m < count {
+                        for (o, g) in out.iter_mut().zip(&g) {
+                            *o += k.re * g.re - k.im * g.im;
+                        }
+                    }
+                    *k *= step;
+                }
+            }
+        }
+        rgb
     }
 }
 
@@ -251,11 +378,11 @@ fn table_layout(bins: &[(f64, Hat, DVec3)]) -> (f64, f64) {
 /// What the parts of a bake cost on one core, in ns (release build, this project's 2-core
 /// machine; only their ratios matter): a sample of the table, a harmonic of a texel, a texel of
 /// the direct sum. Measured by `RAYON_NUM_THREADS=1 cargo bench -p thinfilm-bake --bench bake -- parts`.
-const TABLE_SAMPLE_NS: f64 = 3.1e3;
-const HARMONIC_NS: f64 = 23.2;
-const DIRECT_TEXEL_NS: f64 = 15.9e3;
+const TABLE_SAMPLE_NS: f64 = 2.43e3;
+const HARMONIC_NS: f64 = 17.5;
+const DIRECT_TEXEL_NS: f64 = 16.8e3;
 /// A texel of the direct sum on its own, without the row's stepped phasors.
-const LONE_TEXEL_NS: f64 = 23.1e3;
+const LONE_TEXEL_NS: f64 = 27.3e3;
 
 /// Whether a table's films reach past `sizing::COHERENCE_SEARCH_FROM_NM`, where its rows may end
 /// in the incoherent sum (Eq. 24).
@@ -275,11 +402,13 @@ pub fn envelope_for(spec: &LutSpec, spectrum: &Spectrum) -> Option<Arc<Envelope>
 }
 
 /// The harmonics of each row of a LUT of this spec, None where the row is summed directly, and
-/// the u the transform's table must reach, for the first `columns[row]` texels of each row. A texel of a transform row that needs more harmonics
-/// than are kept, or reads beyond the reach, is summed directly on its own. The reach is chosen
-/// among the rows' own to minimise a cost model of measured per-sample, per-harmonic and
-/// per-texel times: a row whose harmonics read far (thick films at low angles, small tables) is
-/// summed directly instead of extending the table for it.
+/// the u the transform's table must reach, for the first `columns[row]` texels of each row. In a
+/// transform row, the thinnest films that need more harmonics than are kept are summed directly
+/// with the row's stepped phasors (`bake::transform_row`), and a later texel that needs too many
+/// or reads beyond the reach is summed on its own. The reach is chosen among the rows' own to
+/// minimise a cost model of measured per-sample, per-harmonic and per-texel times: a row whose
+/// harmonics read far (thick films at low angles, small tables) is summed directly instead of
+/// extending the table for it.
 pub fn lut_rows(
     spec: &LutSpec,
     spectrum: &Spectrum,
@@ -293,32 +422,35 @@ pub fn lut_rows(
         })
         .collect();
     let thickness: Vec<f64> = (0..spec.width).map(|i| spec.thickness_at(i)).collect();
-    // Per row, each texel's reach and cost by the transform, in order of reach (None: direct).
+    // Per row, each texel's reach by the transform and what the transform saves on it, in order
+    // of reach (infinite: summed directly), and the row's cost without the transform.
     let needs: Vec<Option<(Vec<f64>, Vec<f64>)>> = rows
         .par_iter()
         .zip(columns)
         .map(|(h, &columns)| {
             let h = h.as_ref()?;
-            let mut texels: Vec<(f64, f64)> = thickness[..columns]
+            let mut leading = true;
+            let (mut count_s, mut count_p) = (RowCounts::new(&h.s, envelope), RowCounts::new(&h.p, envelope));
+            let mut texels: Vec<(f64, f64, f64)> = thickness[..columns]
                 .iter()
                 .map(|&d| {
                     let u_1 = h.s.phase_per_nm * d;
-                    match (h.s.count_at(u_1, envelope), h.p.count_at(u_1, envelope)) {
+                    match (count_s.at(u_1), count_p.at(u_1)) {
                         (Some(m_s), Some(m_p)) if d > 0.0 => {
-                            (m_s.max(m_p) as f64 * u_1, (m_s + m_p) as f64 * HARMONIC_NS)
+                            leading = false;
+                            (m_s.max(m_p) as f64 * u_1, (m_s + m_p) as f64 * HARMONIC_NS, LONE_TEXEL_NS)
                         }
-                        _ => (f64::INFINITY, LONE_TEXEL_NS),
+                        _ => (f64::INFINITY, 0.0, if leading { DIRECT_TEXEL_NS } else { LONE_TEXEL_NS }),
                     }
                 })
                 .collect();
             texels.sort_by(|a, b| a.0.total_cmp(&b.0));
             // Reaches, and the cost of the row if the table reaches each: the texels within it by
-            // the transform, the rest on their own.
+            // the transform, the rest summed directly.
             let reach: Vec<f64> = texels.iter().map(|t| t.0).collect();
-            let mut cost = vec![0.0; texels.len() + 1];
-            cost[0] = texels.len() as f64 * LONE_TEXEL_NS;
+            let mut cost = vec![texels.iter().map(|t| t.2).sum::<f64>(); texels.len() + 1];
             for (k, t) in texels.iter().enumerate() {
-                cost[k + 1] = cost[k] - LONE_TEXEL_NS + t.1;
+                cost[k + 1] = cost[k] - t.2 + t.1;
             }
             Some((reach, cost))
         })
@@ -392,6 +524,33 @@ mod tests {
                 + h[5] * p2(1.0);
             assert!((got - p(t)[0]).abs() < 1e-14, "{t}: {got}");
         }
+    }
+
+    /// Counting along a row of growing films gives `count_at`'s counts, with and without an
+    /// envelope, at angles from grazing to normal incidence.
+    #[test]
+    fn row_counts_are_the_counts() {
+        let spectrum = Spectrum::reference(Illuminant::D65);
+        let spec = LutSpec::soap_default();
+        let envelope = envelope_for(&spec, &spectrum);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mut counted = 0;
+        for cos_theta_1 in (1..=64).map(|i| (i as f64 / 64.0).powi(2)) {
+            let Some(h) = Harmonics::of(&spec.stack.at(cos_theta_1)) else { continue };
+            for envelope in [None, envelope.as_deref()] {
+                for h in [&h.s, &h.p] {
+                    let mut row = RowCounts::new(h, envelope);
+                    let mut u_1 = 0.0;
+                    for _ in 0..200 {
+                        u_1 += rng.random_range(0.0..400.0) * rng.random_range(0.0..1.0f64).powi(4);
+                        let count = h.count_at(u_1, envelope);
+                        assert_eq!(row.at(u_1), count, "cos {cos_theta_1} u_1 {u_1}");
+                        counted += count.is_some() as usize;
+                    }
+                }
+            }
+        }
+        assert!(counted > 10_000, "{counted}");
     }
 
     /// The transform against the direct sum: each within TAYLOR_TOLERANCE per unit of absolute
