@@ -32,13 +32,12 @@ pub struct ErrorStats {
 }
 
 impl ErrorStats {
-    fn of(mut errors: Vec<(f64, Point)>) -> Self {
-        if errors.is_empty() {
+    fn of(errors: &[(f64, Point)]) -> Self {
+        let Some(&(max, worst)) = errors.iter().max_by(|a, b| a.0.total_cmp(&b.0)) else {
             return ErrorStats::default();
-        }
-        errors.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let (max, worst) = errors[errors.len() - 1];
-        let values: Vec<f64> = errors.iter().map(|e| e.0).collect();
+        };
+        let mut values: Vec<f64> = errors.iter().map(|e| e.0).collect();
+        values.par_sort_unstable_by(f64::total_cmp);
         ErrorStats {
             count: values.len(),
             mean: values.iter().sum::<f64>() / values.len() as f64,
@@ -138,14 +137,15 @@ pub fn measure_with(
     let (grazing, main): (Vec<_>, Vec<_>) =
         errors.into_iter().partition(|(_, _, p)| (p.cos_theta as f64) < GRAZING_COS);
     let stats = |errors: &[(f64, f64, Point)], apart: bool| {
-        ErrorStats::of(errors.iter().map(|&(u, sp, p)| (if apart { sp } else { u }, p)).collect())
+        let errors: Vec<(f64, Point)> =
+            errors.iter().map(|&(u, sp, p)| (if apart { sp } else { u }, p)).collect();
+        ErrorStats::of(&errors)
     };
-    Accuracy {
-        main: stats(&main, false),
-        grazing: stats(&grazing, false),
-        main_s_or_p: stats(&main, true),
-        grazing_s_or_p: stats(&grazing, true),
-    }
+    let ((main_u, main_s_or_p), (grazing_u, grazing_s_or_p)) = rayon::join(
+        || rayon::join(|| stats(&main, false), || stats(&main, true)),
+        || rayon::join(|| stats(&grazing, false), || stats(&grazing, true)),
+    );
+    Accuracy { main: main_u, grazing: grazing_u, main_s_or_p, grazing_s_or_p }
 }
 
 #[cfg(test)]
