@@ -273,9 +273,7 @@ impl SpectralTransform {
         }
         Some(out)
     }
-}
 
-impl SpectralTransform {
     /// Re[sum_m C_m F_c(m u_1)] of Eq. 20 per light and channel, for `counts` harmonics each: C_m
     /// e^{i m u_1 kappa_0} is `k` at m = 1 and advances by `step`. Compiled for AVX2 as well where
     /// the CPU has it (without FMA, so that the values are the same on either path).
